@@ -1,0 +1,74 @@
+/*************************************************************************
+*  yade_ext._contact_law: the pure functions of the contact law         *
+*  (ElastoPlasticAdhesiveFormulas.hpp, the very code the Law2 runs),     *
+*  exposed to Python so tests can check them without a simulation.      *
+*************************************************************************/
+#include "../ElastoPlasticAdhesiveFormulas.hpp"
+#include <boost/python.hpp>
+
+namespace py  = boost::python;
+namespace epa = yade::epa;
+using K       = epa::PairConstants<double>;
+
+namespace {
+py::tuple normalResponse(const K& k, double h0, bool yielded, double h)
+{
+	epa::NormalHistory<double> hist { h0, yielded };
+	const auto                 r = epa::normalResponse(k, hist, h);
+	return py::make_tuple(r.force, r.forceNoAdhesion, r.adhesion, r.radius, int(r.branch), hist.h0, hist.yielded);
+}
+py::tuple unloading(const K& k, double h0, double h)
+{
+	const auto u = epa::unloading(k, h0, h);
+	return py::make_tuple(u.force, u.radius);
+}
+double elasticEnergy(const K& k, double h0, bool yielded, double h) { return epa::elasticEnergy(k, epa::NormalHistory<double> { h0, yielded }, h); }
+double plasticDissipation(const K& k, double h0, bool yielded) { return epa::plasticDissipation(k, epa::NormalHistory<double> { h0, yielded }); }
+double frictionLimit(const K& k, double forceNoAdhesion)
+{
+	epa::NormalResponse<double> r { 0, forceNoAdhesion, 0, 0, epa::Branch::Elastic };
+	return epa::frictionLimit(k, r);
+}
+double criticalTimeStep(double m, double k, double ft) { return epa::criticalTimeStep(m, k, ft); }
+} // namespace
+
+BOOST_PYTHON_MODULE(_contact_law)
+{
+	py::scope().attr("__doc__") = "Pure functions of the elasto-plastic adhesive contact law (C++, shared with the YADE Law2 functor).";
+	py::class_<K>("PairConstants", "Pair constants and derived values (see ElastoPlasticAdhesivePhys).")
+	        .def_readonly("R0", &K::R0)
+	        .def_readonly("Estar", &K::Estar)
+	        .def_readonly("Gstar", &K::Gstar)
+	        .def_readonly("sigmaY", &K::sigmaY)
+	        .def_readonly("c2", &K::c2)
+	        .def_readonly("w", &K::w)
+	        .def_readonly("mu", &K::mu)
+	        .def_readonly("p0", &K::p0)
+	        .def_readonly("hertzCoeff", &K::hertzCoeff)
+	        .def_readonly("plasticStiff", &K::plasticStiff)
+	        .def_readonly("adhesionCoeff", &K::adhesionCoeff)
+	        .def_readonly("yieldOverlap", &K::yieldOverlap);
+	py::def("makePairConstants",
+	        &epa::makePairConstants<double>,
+	        (py::arg("R0"), py::arg("Estar"), py::arg("Gstar"), py::arg("sigmaY"), py::arg("c2"), py::arg("w"), py::arg("mu")));
+	py::def("effectiveRadius", &epa::effectiveRadius<double>, (py::arg("Rp"), py::arg("Rq")));
+	py::def("effectiveModulus", &epa::effectiveModulus<double>, (py::arg("Ep"), py::arg("nup"), py::arg("Eq"), py::arg("nuq")));
+	py::def("effectiveShearModulus", &epa::effectiveShearModulus<double>, (py::arg("Ep"), py::arg("nup"), py::arg("Eq"), py::arg("nuq")));
+	py::def("hertzForce", &epa::hertzForce<double>, (py::arg("k"), py::arg("h")));
+	py::def("plasticForce", &epa::plasticForce<double>, (py::arg("k"), py::arg("h")));
+	py::def("hertzContactRadius", &epa::hertzContactRadius<double>, (py::arg("k"), py::arg("h")));
+	py::def("plasticContactRadius", &epa::plasticContactRadius<double>, (py::arg("k"), py::arg("h")));
+	py::def("residualOverlap", &epa::residualOverlap<double>, (py::arg("k"), py::arg("h0")));
+	py::def("adhesionForce", &epa::adhesionForce<double>, (py::arg("k"), py::arg("a")));
+	py::def("unloading", &unloading, (py::arg("k"), py::arg("h0"), py::arg("h")), "(force without adhesion, contact radius) on the unloading curve from h0.");
+	py::def("normalResponse",
+	        &normalResponse,
+	        (py::arg("k"), py::arg("h0"), py::arg("yielded"), py::arg("h")),
+	        "(force, forceNoAdhesion, adhesion, radius, branch, new h0, new yielded) for overlap h and history (h0, yielded).");
+	py::def("elasticEnergy", &elasticEnergy, (py::arg("k"), py::arg("h0"), py::arg("yielded"), py::arg("h")));
+	py::def("plasticDissipation", &plasticDissipation, (py::arg("k"), py::arg("h0"), py::arg("yielded")));
+	py::def("loadingWork", &epa::loadingWork<double>, (py::arg("k"), py::arg("h0")));
+	py::def("frictionLimit", &frictionLimit, (py::arg("k"), py::arg("forceNoAdhesion")));
+	py::def("tangentialStiffness", &epa::tangentialStiffness<double>, (py::arg("k"), py::arg("a")));
+	py::def("criticalTimeStep", &criticalTimeStep, (py::arg("mass"), py::arg("stiffness"), py::arg("ft") = 0.01));
+}

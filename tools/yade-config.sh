@@ -1,0 +1,28 @@
+# Shared settings of the YADE build (sourced by tools/build.sh and the launchers).
+# Changing YADE_CMAKE_OPTIONS changes the cache key, so a new YADE is built beside the old one.
+YADE_VERSION="2025.2.0"
+YADE_SHA256="42702372251bf5e8f07a364bdf30533a1318947e4db90435b1f89293dc029156"
+
+# Minimal YADE: all optional features off (no GUI, CGAL, VTK, MPI, flow engines...), OpenMP and
+# boost::log on.  The unity build compiles batches of YADE's own sources as one translation unit:
+# the heavy headers (boost::python, boost::serialization, Eigen) are parsed once per batch
+# instead of once per file, which is what makes the fresh build fit the 30-minute budget.
+YADE_CMAKE_OPTIONS=(
+    -DCMAKE_BUILD_TYPE=Release
+    -DDISABLE_ALL=ON
+    -DENABLE_OPENMP=ON
+    -DENABLE_LOGGER=ON
+    -DLIBRARY_OUTPUT_PATH=lib
+    -DCMAKE_UNITY_BUILD=ON
+    -DCMAKE_UNITY_BUILD_BATCH_SIZE=8
+    -DDISABLE_SAVE_TEMPS=ON
+)
+
+YADE_CACHE_ROOT="${YADE_EXT_CACHE:-/var/cache/yade_ext}"
+YADE_KEY="yade-${YADE_VERSION}-$(printf '%s\n' "${YADE_CMAKE_OPTIONS[@]}" | sha256sum | cut -c1-12)"
+YADE_DIR="$YADE_CACHE_ROOT/$YADE_KEY"
+YADE_SRC="$YADE_DIR/src"
+YADE_BUILD="$YADE_DIR/build"
+YADE_INSTALL="$YADE_DIR/install"
+YADE_LIBDIR="$YADE_INSTALL/lib/yade-${YADE_VERSION}"
+YADE_STAMP="$YADE_DIR/.complete"
