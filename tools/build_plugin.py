@@ -107,8 +107,26 @@ def make_prefix(out: Path, yade_lib: Path, yade_bin: Path, plugin: Path) -> None
     for stale in lib.iterdir():
         if stale.name not in wanted:
             stale.unlink()
-    (out / "prefix" / "yade-install").unlink(missing_ok=True)
-    (out / "prefix" / "yade-install").symlink_to(yade_bin.parent)
+    # bin/: the batch launcher as is (it runs $YADE_PREFIX/bin/yade-<version> for each job), and the
+    # main launcher with one added line that imports yade_ext into the session's namespace.
+    bindir = out / "prefix" / "bin"
+    bindir.mkdir(parents=True, exist_ok=True)
+    version = version_dir[len("yade"):]  # "-2025.2.0"
+    main_src = yade_bin / f"yade{version}"
+    text = main_src.read_text()
+    anchor = "from math import *\n"
+    if anchor not in text:
+        sys.exit(f"build_plugin: cannot find {anchor!r} in {main_src} to add 'import yade_ext'")
+    patched = text.replace(anchor, anchor + "import yade_ext  # added by yade_ext's tools/build_plugin.py\n", 1)
+    main_dst = bindir / main_src.name
+    if not main_dst.exists() or main_dst.is_symlink() or main_dst.read_text() != patched:
+        main_dst.unlink(missing_ok=True)
+        main_dst.write_text(patched)
+        main_dst.chmod(0o755)
+    batch = bindir / f"yade{version}-batch"
+    if not batch.is_symlink():
+        batch.unlink(missing_ok=True)
+        batch.symlink_to(yade_bin / batch.name)
 
 
 def main() -> None:

@@ -1,0 +1,31 @@
+"""pytest under Debian's /usr/bin/python3 driving the built YADE (tools/test.sh builds it first).
+
+YADE's Python package lives in this clone's prefix (build/prefix, made by tools/build.sh); setting
+YADE_PREFIX before ``import yade`` makes YADE load the plugins found there, ours included."""
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PREFIX = ROOT / "build" / "prefix"
+_libdirs = sorted((PREFIX / "lib").glob("yade-*")) if (PREFIX / "lib").is_dir() else []
+if not _libdirs:
+    raise pytest.UsageError(f"no built YADE prefix in {PREFIX}: run tools/build.sh (or tools/test.sh)")
+os.environ["YADE_PREFIX"] = str(PREFIX)
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+sys.path.insert(0, str(_libdirs[-1] / "py"))
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import yade  # noqa: E402,F401  (loads the plugins)
+from yade import O  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def fresh_scene():
+    """Every test starts from an empty scene and leaves none behind."""
+    O.reset()
+    yield
+    O.reset()

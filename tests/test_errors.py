@@ -1,0 +1,69 @@
+"""Bad input: a clear error naming the parameter, never a segfault or a silent NaN."""
+import math
+
+import pytest
+
+import scenes
+from yade_ext import engines, materials
+
+BAD = [
+    ("young", 0.0), ("young", -70e9), ("poisson", 0.5), ("poisson", -1.0), ("poisson", 0.7), ("density", 0.0),
+    ("density", -1.0), ("yieldStress", 0.0), ("yieldStress", -1e6), ("workOfAdhesion", -0.1), ("frictionAngle", -0.1),
+    ("c2", 0.0), ("c2", -1.43), ("young", float("nan")), ("yieldStress", float("nan")),
+]
+
+
+def valid_kwargs():
+    return dict(density=2700, young=70e9, poisson=0.3, yieldStress=146e6, workOfAdhesion=0.5, frictionAngle=math.atan(0.1), c2=1.43)
+
+
+@pytest.mark.parametrize("name,value", BAD)
+def test_bad_parameter_in_constructor(name, value):
+    from yade.wrapper import ElastoPlasticAdhesiveMat
+    kw = valid_kwargs()
+    kw[name] = value
+    with pytest.raises(ValueError, match=rf"\b{name}="):
+        ElastoPlasticAdhesiveMat(**kw)
+
+
+@pytest.mark.parametrize("name,value", [("yieldStress", -1.0), ("workOfAdhesion", -1.0), ("c2", 0.0)])
+def test_bad_parameter_assigned_later(name, value):
+    """Our own attributes are checked when assigned."""
+    m = materials.aluminium()
+    with pytest.raises(ValueError, match=rf"\b{name}="):
+        setattr(m, name, value)
+
+
+def test_negative_mu_in_preset():
+    with pytest.raises(ValueError, match="mu"):
+        materials.aluminium(mu=-0.1)
+
+
+@pytest.mark.parametrize("name,value", [("young", -1.0), ("poisson", 0.6), ("density", 0.0)])
+def test_base_parameter_changed_after_construction_stops_the_run(name, value):
+    """FrictMat's attributes have no setter hook: the Ip2 checks them at the first contact, and
+    the run stops with an exception naming the parameter and the material, before any force."""
+    from yade import O
+    id1, id2, _ = scenes.two_sphere_collision(1.0, gap=-1e-8)  # in contact from the start
+    setattr(O.bodies[id1].material, name, value)
+    with pytest.raises(RuntimeError, match=rf"\b{name}=.*bodies {id1} and {id2}"):
+        O.run(10, True)
+    assert O.iter <= 1
+    assert O.forces.f(id1).norm() == 0
+
+
+def test_nan_overlap_stops_with_body_ids():
+    from yade import O
+    id1, id2, _ = scenes.two_sphere_collision(1.0, gap=-1e-8)
+    O.run(5, True)
+    O.bodies[id2].state.pos = (float("nan"), 0, 0)
+    with pytest.raises(RuntimeError, match=rf"non-finite overlap .* bodies {id1} and {id2}"):
+        O.run(10, True)
+    # the run can be inspected afterwards; nothing crashed
+    assert O.iter >= 5
+
+
+def test_timestep_needs_particles():
+    from yade_ext import timestep
+    with pytest.raises(ValueError, match="no sphere"):
+        timestep.critical_time_step([])

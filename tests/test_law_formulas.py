@@ -1,0 +1,128 @@
+"""The C++ pure functions of the law (yade_ext._contact_law, the code the Law2 runs) against the
+independent closed forms, plus the continuity properties the spec requires."""
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import reference_law as ref
+from yade_ext import _contact_law as cl
+from yade_ext import materials
+
+AL, ST = materials.ALUMINIUM, materials.STEEL
+
+
+def make(p):
+    return cl.makePairConstants(R0=p.R0, Estar=p.Estar, Gstar=p.Gstar, sigmaY=p.sigmaY, c2=p.c2, w=p.w, mu=p.mu)
+
+
+@pytest.fixture(params=[(AL, AL, 50e-6, 50e-6), (AL, ST, 50e-6, 30e-6), (ST, ST, 40e-6, math.inf)], ids=["Al-Al", "Al-St", "St-flat"])
+def pair(request):
+    m1, m2, R1, R2 = request.param
+    return ref.pair_from_materials(R1, R2, m1["young"], m1["poisson"], m2["young"], m2["poisson"], m1["yieldStress"],
+                                   m2["yieldStress"], 0.5, 0.5, 0.1, 0.1)
+
+
+def test_pair_constants(pair):
+    k = make(pair)
+    assert_allclose(k.yieldOverlap, pair.hy, rtol=1e-13)
+    assert_allclose(k.p0, 3 * pair.sigmaY, rtol=1e-15)
+    assert_allclose(k.plasticStiff, 6 * math.pi * pair.c2 * pair.sigmaY * pair.R0, rtol=1e-14)  # (2.7)
+    assert_allclose(cl.effectiveModulus(AL["young"], AL["poisson"], ST["young"], ST["poisson"]),
+                    1 / ((1 - 0.3 ** 2) / 70e9 + (1 - 0.35 ** 2) / 210e9), rtol=1e-14)  # (2.2)
+    assert cl.effectiveRadius(50e-6, math.inf) == 50e-6 and cl.effectiveRadius(math.inf, 20e-6) == 20e-6
+    assert_allclose(cl.effectiveRadius(50e-6, 30e-6), 50e-6 * 30e-6 / 80e-6, rtol=1e-15)  # (2.1)
+
+
+def test_branches_pointwise(pair):
+    k = make(pair)
+    rng = np.random.default_rng(1)
+    for h in rng.uniform(0, 20, 200) * pair.hy:
+        c = ref.Contact(pair)
+        e = c.step(h)
+        F, Fcrit, Fad, a, branch, h0, yielded = cl.normalResponse(k, 0.0, False, h)
+        assert branch == e["branch"] and yielded == c.yielded
+        assert_allclose([F, Fcrit, Fad, a, h0], [e["F"], e["Fcrit"], e["Fad"], e["a"], c.h0], rtol=1e-12, atol=0)
+    h0 = 10 * pair.hy
+    for h in np.linspace(ref.residual(pair, h0) - pair.hy, h0, 301):
+        Fu, au = ref.unloading(pair, h0, h)
+        F, a = cl.unloading(k, h0, h)
+        assert_allclose([F, a], [Fu, au], rtol=1e-9, atol=1e-12 * ref.plastic(pair, h0))
+
+
+def test_continuity_at_yield_and_at_unloading_start(pair):
+    k = make(pair)
+    hy = pair.hy
+    # loading force min(Fe, Fp) is continuous at h_y: Fe(h_y) = Fp(h_y)
+    assert_allclose(cl.hertzForce(k, hy), cl.plasticForce(k, hy), rtol=1e-13)
+    eps = 1e-9 * hy
+    below = cl.normalResponse(k, 0.0, False, hy - eps)
+    above = cl.normalResponse(k, 0.0, False, hy + eps)
+    assert below[4] == 1 and above[4] == 2
+    assert_allclose(below[1], above[1], rtol=1e-8)
+    # Fu(h0) = F0 = Fp(h0): unloading starts where plastic loading ended
+    for h0 in (1.5 * hy, 4 * hy, 30 * hy):
+        F0 = cl.plasticForce(k, h0)
+        assert_allclose(cl.unloading(k, h0, h0)[0], F0, rtol=1e-14)
+        assert_allclose(cl.unloading(k, h0, h0 * (1 - 1e-10))[0], F0, rtol=1e-7)
+        # unloading tangent stiffness dFu/dh = 2 E* a (differentiate 2.10-2.11)
+        d = 1e-6 * h0
+        h = h0 - 0.3 * (h0 - cl.residualOverlap(k, h0))
+        slope = (cl.unloading(k, h0, h + d)[0] - cl.unloading(k, h0, h - d)[0]) / (2 * d)
+        assert_allclose(slope, 2 * pair.Estar * cl.unloading(k, h0, h)[1], rtol=1e-6)
+        # ... and the contact opens at h_res = h0 - 2 p0 a0 / E*
+        hres = cl.residualOverlap(k, h0)
+        assert cl.unloading(k, h0, hres)[0] == 0 and cl.unloading(k, h0, hres + 1e-6 * h0)[0] > 0
+
+
+def test_adhesion_jump_at_yield(pair):
+    """At yield a^2 jumps from R0 h to 2 c^2 R0 h, so the adhesive term jumps by
+    2 sqrt(2 pi w E*) [(2 c^2 R0 h_y)^(3/4) - (R0 h_y)^(3/4)] (contact-law.md keeps this)."""
+    k = make(pair)
+    hy = pair.hy
+    eps = 1e-10 * hy
+    F_below = cl.normalResponse(k, 0.0, False, hy - eps)[0]
+    F_above = cl.normalResponse(k, 0.0, False, hy + eps)[0]
+    jump = 2 * math.sqrt(2 * math.pi * pair.w * pair.Estar) * ((2 * pair.c2 * pair.R0 * hy) ** 0.75 - (pair.R0 * hy) ** 0.75)
+    # Fn = Fcrit - Fad: the net force drops by the jump (Fcrit itself is continuous)
+    assert_allclose(F_below - F_above, jump, rtol=1e-6)
+    assert jump > 0
+
+
+def test_energies_closed_forms(pair):
+    """Elastic energy = integral of the force along the reversible curve; plastic dissipation =
+    loading work - recovered work; checked by numerical quadrature of the force itself."""
+    from scipy.integrate import quad
+    k = make(pair)
+    hy = pair.hy
+    assert_allclose(cl.elasticEnergy(k, 0.0, False, 0.7 * hy), quad(lambda x: ref.hertz(pair, x), 0, 0.7 * hy)[0], rtol=1e-10)
+    h0 = 8 * hy
+    hres = ref.residual(pair, h0)
+    for h in (h0, 0.5 * (h0 + hres), hres + 0.01 * (h0 - hres)):
+        expected = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h, epsabs=0, epsrel=1e-12, limit=200)[0]
+        assert_allclose(cl.elasticEnergy(k, h0, True, h), expected, rtol=1e-8)
+    work = quad(lambda x: ref.hertz(pair, x), 0, hy)[0] + quad(lambda x: ref.plastic(pair, x), hy, h0)[0]
+    recovered = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h0, epsrel=1e-12, limit=200)[0]
+    assert_allclose(cl.loadingWork(k, h0), work, rtol=1e-10)
+    assert_allclose(cl.plasticDissipation(k, h0, True), work - recovered, rtol=1e-8)
+    assert cl.plasticDissipation(k, 0.5 * hy, False) == 0
+
+
+def test_friction_limit_uses_force_without_adhesion(pair):
+    k = make(pair)
+    h0 = 5 * pair.hy
+    h = ref.residual(pair, h0) + 0.05 * (h0 - ref.residual(pair, h0))  # late unloading: tensile with adhesion
+    F, Fcrit, Fad, a, *_ = cl.normalResponse(k, h0, True, h)
+    assert F < 0 < Fcrit
+    assert_allclose(cl.frictionLimit(k, Fcrit), pair.mu * (F + Fad), rtol=1e-12)
+    assert_allclose(cl.tangentialStiffness(k, a), 8 * pair.Gstar * a, rtol=1e-14)
+
+
+def test_critical_time_step_eq_3_3():
+    from yade_ext import timestep
+    m = AL["density"] * 4 / 3 * math.pi * 50e-6 ** 3
+    k = 6 * math.pi * 1.43 * AL["yieldStress"] * 25e-6
+    dt = 0.01 * math.sqrt(m / k)
+    assert_allclose(cl.criticalTimeStep(m, k), dt, rtol=1e-15)
+    assert_allclose(timestep.critical_time_step_from([m, 2 * m], [(AL["yieldStress"], 25e-6, 1.43)]), dt, rtol=1e-15)

@@ -1,0 +1,46 @@
+"""Smoke test: every scenario script in scripts/ runs through the real launcher (bin/yade -x) with
+small parameters and produces its declared outputs."""
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SMALL = {
+    "law_demo.py": ["steps=60"],
+}
+
+
+def test_every_script_has_small_parameters():
+    scripts = sorted(p.name for p in (ROOT / "scripts").glob("*.py"))
+    assert scripts, "no scenario scripts"
+    assert sorted(SMALL) == scripts, "add small parameters for every script to SMALL"
+
+
+@pytest.mark.parametrize("script", sorted(SMALL))
+def test_script_runs(script, tmp_path):
+    env = dict(os.environ, YADE_EXT_OUT=str(tmp_path))
+    r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-x", str(ROOT / "scripts" / script)] + SMALL[script], env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    runs = [p for p in tmp_path.glob("*/*") if p.is_dir() and not p.name.startswith(".")]
+    assert len(runs) == 1, (runs, r.stdout, r.stderr)
+    summary = json.loads((runs[0] / "summary.json").read_text())
+    assert summary
+    assert any(p.suffix == ".png" and p.stat().st_size > 1000 for p in runs[0].iterdir())
+
+
+def test_law_demo_outputs_are_physical(tmp_path):
+    env = dict(os.environ, YADE_EXT_OUT=str(tmp_path))
+    r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-x", str(ROOT / "scripts" / "law_demo.py"), "steps=100"], env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    run = tmp_path / "law_demo" / "default_steps=100"
+    s = json.loads((run / "summary.json").read_text())
+    assert s["min_force_with_adhesion_N"] < 0  # adhesion makes the end of unloading tensile
+    assert 0 < s["residual_overlap_m"] < 8 * s["yield_overlap_m"]
+    import numpy as np
+    data = np.loadtxt(run / "force_overlap.csv", delimiter=",", skiprows=1)
+    assert data.shape == (400, 5) and np.all(data[:, 1] >= 0)

@@ -1,0 +1,25 @@
+"""yade_ext: high-velocity compaction of metal powders in YADE.
+
+The C++ plugin (``libyade_ext.so``, loaded by YADE from its library directory) provides
+``ElastoPlasticAdhesiveMat``, ``ElastoPlasticAdhesivePhys``, the two ``Ip2`` functors, the
+``Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive`` law and the
+``ElastoPlasticAdhesiveFaultCheck`` engine (model of M. Shoaib, KTH 2011, chapters 2-3).
+
+This package holds the shared Python builders used by the scenario scripts:
+
+- :mod:`yade_ext.materials`   material presets (thesis ch. 4 values)
+- :mod:`yade_ext.timestep`    the critical time step of eq. (3.3)
+- :mod:`yade_ext.engines`     the standard engine list
+- :mod:`yade_ext.loading_path` drive two bodies through a prescribed overlap history
+- :mod:`yade_ext.energy`      energy bookkeeping from YADE's energy tracker
+- :mod:`yade_ext.params`      scenario parameters from yade-batch tables or name=value arguments
+- :mod:`yade_ext.output`      run directories and atomic result files
+- :mod:`yade_ext.plots`       figures
+
+Submodules import ``yade`` lazily, so ``import yade_ext`` is cheap and safe before YADE starts.
+"""
+
+__version__ = "0.1.0"
+
+#: Names of the energies the contact law reports to ``O.energy`` (besides YADE's ``kinetic``).
+ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")

@@ -1,0 +1,59 @@
+"""The standard engine list of yade_ext scenes (contact-law.md, 'Integration').
+
+    ForceResetter
+    InsertionSortCollider      spheres, walls, boxes, facets
+    InteractionLoop            Ig2 (ScGeom for sphere-sphere/wall/box/facet),
+                               Ip2 (ours-ours and FrictMat-ours), our Law2
+    ElastoPlasticAdhesiveFaultCheck   turns a fault found inside the loop into an exception
+    [extra engines: recorders, loading-element controllers...]
+    NewtonIntegrator           damping 0 (YADE's default 0.2 would damp the shock), no gravity
+"""
+LAW_LABEL = "contactLaw"
+INTEGRATOR_LABEL = "newton"
+
+
+def contact_law_functors():
+    """(Ig2 list, Ip2 list, Law2 list) for InteractionLoop."""
+    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
+                              Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys,
+                              Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys,
+                              Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive)
+    geoms = [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()]
+    physs = [Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys(),
+             Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys()]
+    laws = [Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive(label=LAW_LABEL)]
+    return geoms, physs, laws
+
+
+def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None):
+    """Engine list for O.engines. ``extra`` engines run after the contact forces are known and
+    before integration (recorders, controllers). ``functors`` overrides (Ig2, Ip2, Law2) lists,
+    e.g. to compare with another law in a benchmark."""
+    from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ElastoPlasticAdhesiveFaultCheck,
+                              ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator)
+    if not damping >= 0:
+        raise ValueError(f"damping={damping} must be >= 0")
+    geoms, physs, laws = functors if functors is not None else contact_law_functors()
+    engines = [
+        ForceResetter(),
+        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
+        InteractionLoop(geoms, physs, laws),
+        ElastoPlasticAdhesiveFaultCheck(),
+    ]
+    engines += list(extra)
+    if integrator:
+        engines.append(NewtonIntegrator(damping=damping, gravity=tuple(gravity), label=INTEGRATOR_LABEL))
+    return engines
+
+
+def contact_law(omega=None):
+    """The Law2 functor of the scene's InteractionLoop (to read its separated-contact history)."""
+    from yade.wrapper import InteractionLoop, Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive
+    if omega is None:
+        from yade import O as omega
+    for e in omega.engines:
+        if isinstance(e, InteractionLoop):
+            for f in e.lawDispatcher.functors:
+                if isinstance(f, Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive):
+                    return f
+    raise LookupError("no Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive in O.engines")

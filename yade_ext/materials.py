@@ -1,0 +1,62 @@
+"""Material presets with the thesis's values (Shoaib 2011, ch. 4 and Paper C).
+
+Each function returns a new, not yet appended ``ElastoPlasticAdhesiveMat``; invalid values raise
+``ValueError`` naming the parameter (checked in C++ when the material is constructed).
+"""
+import math
+
+#: Work of adhesion used throughout the thesis [J/m^2] (section 2).
+THESIS_WORK_OF_ADHESION = 0.5
+#: Coulomb friction coefficient of the thesis [-] (eq. 2.12).
+THESIS_FRICTION = 0.1
+#: c^2 for an ideally plastic material (eq. 2.5).
+THESIS_C2 = 1.43
+
+ALUMINIUM = dict(density=2700.0, yieldStress=146e6, young=70e9, poisson=0.30)
+STEEL = dict(density=7800.0, yieldStress=400e6, young=210e9, poisson=0.35)
+#: Loading elements (hammer, piston, relaxation assists) are steel "with a high yield stress" so
+#: that they deform only elastically (thesis 4.2; contact-law.md). 1 TPa puts the first yield of a
+#: steel-steel contact at h_y ~ 3e4 R0, i.e. never: no special case in the law is needed.
+LOADING_ELEMENT_YIELD_STRESS = 1e12
+
+
+def _make(props, adhesion, friction, label, work_of_adhesion, mu, c2, **overrides):
+    from yade.wrapper import ElastoPlasticAdhesiveMat
+
+    p = dict(props)
+    p.update(overrides)
+    w = (work_of_adhesion if work_of_adhesion is not None else THESIS_WORK_OF_ADHESION) if adhesion else 0.0
+    m = (mu if mu is not None else THESIS_FRICTION) if friction else 0.0
+    if m < 0:
+        raise ValueError(f"friction coefficient mu={m} must be >= 0")
+    return ElastoPlasticAdhesiveMat(
+        density=p["density"], young=p["young"], poisson=p["poisson"], yieldStress=p["yieldStress"],
+        workOfAdhesion=w, frictionAngle=math.atan(m), c2=c2, label=label)
+
+
+def aluminium(adhesion=True, friction=True, label="aluminium", work_of_adhesion=None, mu=None, c2=THESIS_C2, **overrides):
+    """Aluminium particles: 2700 kg/m^3, sigma_y 146 MPa, E 70 GPa, nu 0.30; w = 0.5 J/m^2, mu = 0.1.
+
+    ``adhesion=False`` sets w = 0, ``friction=False`` sets mu = 0; any property can be overridden
+    by keyword (``density``, ``young``, ``poisson``, ``yieldStress``)."""
+    return _make(ALUMINIUM, adhesion, friction, label, work_of_adhesion, mu, c2, **overrides)
+
+
+def steel(adhesion=True, friction=True, label="steel", work_of_adhesion=None, mu=None, c2=THESIS_C2, **overrides):
+    """Steel particles: 7800 kg/m^3, sigma_y 400 MPa, E 210 GPa, nu 0.35; w = 0.5 J/m^2, mu = 0.1."""
+    return _make(STEEL, adhesion, friction, label, work_of_adhesion, mu, c2, **overrides)
+
+
+def loading_steel(label="loading_steel", friction=False, mu=None):
+    """Steel of the loading elements: steel's density and elasticity, a yield stress so high that
+    they deform only elastically, no adhesion (w = 0 makes every pair with them non-adhesive)."""
+    return _make(dict(STEEL, yieldStress=LOADING_ELEMENT_YIELD_STRESS), False, friction, label, None, mu, THESIS_C2)
+
+
+def by_name(name, **kw):
+    """Preset by name: 'aluminium' (or 'al'), 'steel', 'loading_steel'."""
+    table = {"aluminium": aluminium, "aluminum": aluminium, "al": aluminium, "steel": steel, "loading_steel": loading_steel}
+    try:
+        return table[name.lower()](**kw)
+    except KeyError:
+        raise ValueError(f"unknown material preset {name!r}; known: {sorted(table)}") from None

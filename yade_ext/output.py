@@ -1,0 +1,95 @@
+"""Run directories and result files that are either complete or absent.
+
+Results of one run go to ``out/<scenario>/<description>/`` (``out`` = $YADE_EXT_OUT or ./out).
+They are written into a hidden temporary directory first and moved into place only when the run
+finished without error, so an interrupted or failed run never leaves half-written output where a
+result is expected (the previous result, if any, stays until a new one is complete).
+"""
+import json
+import math
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+
+def out_root():
+    return Path(os.environ.get("YADE_EXT_OUT", "out"))
+
+
+def _check_finite(obj, path="summary"):
+    if isinstance(obj, float) and not math.isfinite(obj):
+        raise ValueError(f"{path} is {obj}: refusing to write a non-finite result")
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            _check_finite(v, f"{path}.{k}")
+    elif isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            _check_finite(v, f"{path}[{i}]")
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _plain(obj.tolist())
+    if isinstance(obj, (np.floating,)):
+        return float(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+class RunDirectory:
+    """Context manager: ``with RunDirectory('law_demo', 'default') as d: d.path / 'x.png' ...``"""
+
+    def __init__(self, scenario, description="default", root=None):
+        self.final = Path(root or out_root()) / scenario / description
+        self.tmp = self.final.parent / f".{description}.tmp-{os.getpid()}"
+
+    def __enter__(self):
+        if self.tmp.exists():
+            shutil.rmtree(self.tmp)
+        self.tmp.mkdir(parents=True)
+        self.path = self.tmp
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            failed = self.final.parent / f".{self.final.name}.failed"
+            if failed.exists():
+                shutil.rmtree(failed)
+            self.tmp.rename(failed)
+            return False
+        old = self.final.parent / f".{self.final.name}.old-{os.getpid()}"
+        if self.final.exists():
+            self.final.rename(old)
+        self.tmp.rename(self.final)
+        if old.exists():
+            shutil.rmtree(old)
+        self.path = self.final
+        return False
+
+    def write_json(self, name, obj):
+        obj = _plain(obj)
+        _check_finite(obj, name)
+        (self.path / name).write_text(json.dumps(obj, indent=2, sort_keys=True, allow_nan=False) + "\n")
+
+    def save_npz(self, name, **arrays):
+        for k, v in arrays.items():
+            a = np.asarray(v)
+            if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+                raise ValueError(f"{name}:{k} contains non-finite values")
+        np.savez_compressed(self.path / name, **arrays)
+
+    def save_csv(self, name, header, columns):
+        cols = [np.asarray(c, dtype=float) for c in columns]
+        data = np.column_stack(cols)
+        if not np.all(np.isfinite(data)):
+            raise ValueError(f"{name} contains non-finite values")
+        np.savetxt(self.path / name, data, delimiter=",", header=",".join(header), comments="", fmt="%.10e")
