@@ -16,7 +16,7 @@ def run_collision(v, adhesion, dt_factor, max_steps=200000):
     """Run until the spheres separate; record overlap and energies. Returns dict."""
     from yade import O
     id1, id2, ke0 = scenes.two_sphere_collision(v, adhesion=adhesion, dt_factor=dt_factor)
-    ts, hs, totals = [], [], []
+    ts, hs, totals, tracker_totals = [], [], [], []
     started = False
     for _ in range(max_steps):
         O.step()
@@ -24,14 +24,15 @@ def run_collision(v, adhesion, dt_factor, max_steps=200000):
         h = 2 * scenes.R - (x2 - x1)
         ts.append(O.time)
         hs.append(h)
-        totals.append(energy.total())
+        totals.append(energy.total_on_step())
+        tracker_totals.append(energy.total())
         if h > 0:
             started = True
         if started and h < -1e-3 * scenes.R:
             break
     else:
         raise AssertionError("spheres did not separate")
-    return dict(t=np.array(ts), h=np.array(hs), total=np.array(totals), ke0=ke0, v_out=scenes.relative_velocity(id1, id2),
+    return dict(t=np.array(ts), h=np.array(hs), total=np.array(totals), tracker_total=np.array(tracker_totals), ke0=ke0, v_out=scenes.relative_velocity(id1, id2),
                 dt=O.dt)
 
 
@@ -65,11 +66,14 @@ def test_elastic_collision_restitution_and_hertz_duration():
 @pytest.mark.parametrize("adhesion", [False, True])
 def test_plastic_collision_energy_balance(adhesion):
     """Above yield: kinetic + elastic stored + plastic + adhesion work stays equal to the initial
-    kinetic energy within 1e-4 at every step (frictionless, so no tangential terms)."""
+    kinetic energy within 1e-4 at every step (frictionless, so no tangential terms), with the
+    kinetic energy taken at the contact-force time (energy.kinetic_on_step); once the spheres are
+    apart, YADE's own tracker total agrees too."""
     v = 10.0  # m/s: h_max ~ 20 h_y
     rec = run_collision(v, adhesion=adhesion, dt_factor=0.2)
     err = np.abs(rec["total"] - rec["ke0"]) / rec["ke0"]
     assert err.max() < 1e-4
+    assert abs(rec["tracker_total"][-1] - rec["ke0"]) / rec["ke0"] < 1e-4
     from yade import O
     e = energy.energies()
     assert e["plasticDissipation"] > 0.5 * rec["ke0"]  # most of the energy goes into plastic work at 10 m/s

@@ -46,7 +46,7 @@ def test_base_parameter_changed_after_construction_stops_the_run(name, value):
     from yade import O
     id1, id2, _ = scenes.two_sphere_collision(1.0, gap=-1e-8)  # in contact from the start
     setattr(O.bodies[id1].material, name, value)
-    with pytest.raises(RuntimeError, match=rf"\b{name}=.*bodies {id1} and {id2}"):
+    with pytest.raises(RuntimeError, match=rf"bodies {id1} and {id2}: {name}="):
         O.run(10, True)
     assert O.iter <= 1
     assert O.forces.f(id1).norm() == 0

@@ -30,12 +30,15 @@ def test_history_kept_when_interaction_deleted_and_resumed():
     kept = law.separatedHistory()[0]
     assert kept.yielded and kept.maxOverlap > 0 and (kept.id1, kept.id2) == (id1, id2)
     h0, hres = kept.maxOverlap, kept.residualOverlap
-    # drift far apart (beyond the bounding boxes and the Verlet distance)
-    for _ in range(200):
+    # move sphere 2 far away (beyond the bounding boxes and the Verlet distance), let the collider see it
+    O.bodies[id2].state.pos = O.bodies[id1].state.pos + (3 * scenes.R, 0, 0)
+    O.bodies[id1].state.vel = O.bodies[id2].state.vel = (0, 0, 0)
+    for _ in range(10):
         O.step()
-    gap = (O.bodies[id2].state.pos - O.bodies[id1].state.pos)[0] - 2 * scenes.R
-    assert gap > 0.5 * scenes.R
-    assert not O.interactions.has(id1, id2) or not O.interactions[id1, id2].isReal
+    assert not O.interactions.has(id1, id2)
+    assert law.countSeparated() == 1
+    # bring it back just short of contact with the permanent deformation
+    O.bodies[id2].state.pos = O.bodies[id1].state.pos + (2 * scenes.R - hres + 1e-9, 0, 0)
     # send them back slowly: the re-contact must be on the unloading curve of the old h0
     O.bodies[id1].state.vel = (0.05, 0, 0)
     O.bodies[id2].state.vel = (-0.05, 0, 0)
@@ -58,9 +61,10 @@ def test_save_load_gives_same_trajectory(when, tmp_path):
     while not (O.interactions.has(id1, id2) and O.interactions[id1, id2].isReal):
         O.step()
     if when == "in_contact":
-        for _ in range(40):
+        while not O.interactions[id1, id2].phys.yielded:
             O.step()
-        assert O.interactions[id1, id2].phys.yielded
+        for _ in range(20):
+            O.step()
     else:
         while O.interactions.has(id1, id2) and O.interactions[id1, id2].isReal:
             O.step()

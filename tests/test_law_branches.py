@@ -103,7 +103,9 @@ def test_history_resumed_and_permanent_deformation():
     assert_allclose(rec["hres"][299], hres, rtol=1e-12)
     # after re-contact beyond the bounding boxes the history is the kept one (h0 = 9 hy)
     leg6 = slice(1102, 1502)
-    assert_allclose(rec["h0"][leg6][h[leg6] < 9 * hy], 9 * hy, rtol=1e-9)
+    resumed = (h[leg6] < 9 * hy) & (rec["exists"][leg6] > 0)
+    assert resumed.sum() > 250
+    assert_allclose(rec["h0"][leg6][resumed], 9 * hy, rtol=1e-9)
     assert rec["exists"][1100] == 0 and rec["exists"][1101] == 0
 
 

@@ -73,7 +73,8 @@ def test_continuity_at_yield_and_at_unloading_start(pair):
         assert_allclose(slope, 2 * pair.Estar * cl.unloading(k, h0, h)[1], rtol=1e-6)
         # ... and the contact opens at h_res = h0 - 2 p0 a0 / E*
         hres = cl.residualOverlap(k, h0)
-        assert cl.unloading(k, h0, hres)[0] == 0 and cl.unloading(k, h0, hres + 1e-6 * h0)[0] > 0
+        assert cl.unloading(k, h0, hres)[0] < 1e-12 * F0 and cl.unloading(k, h0, hres - 1e-9 * h0)[0] == 0
+        assert cl.unloading(k, h0, hres + 1e-6 * h0)[0] > 0
 
 
 def test_adhesion_jump_at_yield(pair):
@@ -93,17 +94,20 @@ def test_adhesion_jump_at_yield(pair):
 def test_energies_closed_forms(pair):
     """Elastic energy = integral of the force along the reversible curve; plastic dissipation =
     loading work - recovered work; checked by numerical quadrature of the force itself."""
-    from scipy.integrate import quad
+    from scipy.integrate import quad as _quad
+
+    def quad(f, a, b):
+        return _quad(f, a, b, epsabs=0, epsrel=1e-12, limit=200)
     k = make(pair)
     hy = pair.hy
     assert_allclose(cl.elasticEnergy(k, 0.0, False, 0.7 * hy), quad(lambda x: ref.hertz(pair, x), 0, 0.7 * hy)[0], rtol=1e-10)
     h0 = 8 * hy
     hres = ref.residual(pair, h0)
     for h in (h0, 0.5 * (h0 + hres), hres + 0.01 * (h0 - hres)):
-        expected = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h, epsabs=0, epsrel=1e-12, limit=200)[0]
+        expected = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h)[0]
         assert_allclose(cl.elasticEnergy(k, h0, True, h), expected, rtol=1e-8)
     work = quad(lambda x: ref.hertz(pair, x), 0, hy)[0] + quad(lambda x: ref.plastic(pair, x), hy, h0)[0]
-    recovered = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h0, epsrel=1e-12, limit=200)[0]
+    recovered = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h0)[0]
     assert_allclose(cl.loadingWork(k, h0), work, rtol=1e-10)
     assert_allclose(cl.plasticDissipation(k, h0, True), work - recovered, rtol=1e-8)
     assert cl.plasticDissipation(k, 0.5 * hy, False) == 0

@@ -40,7 +40,8 @@ def test_law_demo_outputs_are_physical(tmp_path):
     run = tmp_path / "law_demo" / "default_steps=100"
     s = json.loads((run / "summary.json").read_text())
     assert s["min_force_with_adhesion_N"] < 0  # adhesion makes the end of unloading tensile
-    assert 0 < s["residual_overlap_m"] < 8 * s["yield_overlap_m"]
+    # permanent deformation after reloading to 12 h_y (law_demo's default): 0 < h_res < 12 h_y
+    assert 0 < s["residual_overlap_m"] < 12 * s["yield_overlap_m"]
     import numpy as np
     data = np.loadtxt(run / "force_overlap.csv", delimiter=",", skiprows=1)
     assert data.shape == (400, 5) and np.all(data[:, 1] >= 0)

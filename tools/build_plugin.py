@@ -41,7 +41,8 @@ def yade_compile_flags(yade_build: Path) -> list:
         if a in ("-MD", "-MMD") or a.startswith("-D") and a.endswith("_EXPORTS"):
             continue
         flags.append(a)
-    return flags
+    # silence boost's deprecation notes (they only say boost headers changed; no effect on code)
+    return flags + ["-DBOOST_BIND_GLOBAL_PLACEHOLDERS", "-DBOOST_ALLOW_DEPRECATED_HEADERS"]
 
 
 def write_ninja(out: Path, flags: list, yade_lib: Path, jobs: int) -> Path:

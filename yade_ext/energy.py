@@ -28,3 +28,43 @@ def relative_balance_error(initial, omega=None):
     if not initial > 0:
         raise ValueError(f"initial energy {initial} must be > 0")
     return abs(total(omega) - initial) / initial
+
+
+def _free_mask(blocked, rotational):
+    axes = "XYZ" if rotational else "xyz"
+    return [0.0 if a in blocked else 1.0 for a in axes]
+
+
+def kinetic_on_step(omega=None):
+    """Kinetic energy at the time of the last contact-force evaluation [J].
+
+    YADE's tracker reports ``kinetic`` with the velocity v(n-1/2) of the leapfrog scheme, half a
+    step away from the positions x(n) at which the contact energies are evaluated; in a stiff
+    impact that mismatch is O(F v dt). The leapfrog pairing 1/2 m v(n-1/2).v(n+1/2), computed after
+    the step from v(n+1/2) and the force F(n) (v(n-1/2) = v(n+1/2) - F dt/m on the free DOFs), is the
+    kinetic energy that conserves with the contact energies at x(n) to O(dt^2)."""
+    if omega is None:
+        from yade import O as omega
+    dt = omega.dt
+    total = 0.0
+    for b in omega.bodies:
+        if b is None or not b.dynamic or b.isClumpMember:
+            continue
+        s = b.state
+        blocked = s.blockedDOFs
+        f, t = omega.forces.f(b.id), omega.forces.t(b.id)
+        m, inertia = s.mass, s.inertia
+        free, free_rot = _free_mask(blocked, False), _free_mask(blocked, True)
+        for i in range(3):
+            v = s.vel[i]
+            total += 0.5 * m * v * (v - free[i] * f[i] * dt / m)
+            w = s.angVel[i]
+            if inertia[i] > 0:
+                total += 0.5 * inertia[i] * w * (w - free_rot[i] * t[i] * dt / inertia[i])
+    return total
+
+
+def total_on_step(omega=None):
+    """:func:`kinetic_on_step` + the contact law's stored and dissipated energies [J]."""
+    e = energies(omega)
+    return kinetic_on_step(omega) + sum(e[n] for n in ENERGY_NAMES)

@@ -36,7 +36,9 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
     engines = [
         ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()]),
+        # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
+        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()],
+                              **({} if integrator else dict(verletDist=0))),
         InteractionLoop(geoms, physs, laws),
         ElastoPlasticAdhesiveFaultCheck(),
     ]

@@ -13,7 +13,7 @@ import numpy as np
 
 PARTNERS = ("sphere", "wall", "box", "facet")
 
-RECORDED = ("h", "hGeom", "R0", "Fn", "FnNoAdhesion", "Fad", "a", "branch", "h0", "yielded", "hres", "Ft", "ks",
+RECORDED = ("h", "hGeom", "shearInc", "R0", "Fn", "FnNoAdhesion", "Fad", "a", "branch", "h0", "yielded", "hres", "Ft", "ks",
             "elastic", "plastic", "adhesion", "friction", "exists", "Fx1", "Fx2")
 
 
@@ -86,12 +86,13 @@ def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, 
         out["h"][i] = h
         I = O.interactions[id1, id2] if O.interactions.has(id1, id2) else None
         phys = I.phys if (I is not None and I.isReal) else None
-        out["Fx1"][i] = O.forces.f(id1)[0]
-        out["Fx2"][i] = O.forces.f(id2)[0]
+        out["Fx1"][i] = O.forces.f(id1, sync=True)[0]
+        out["Fx2"][i] = O.forces.f(id2, sync=True)[0]
         if isinstance(phys, ElastoPlasticAdhesivePhys):
             n = I.geom.normal
             out["exists"][i] = 1
             out["hGeom"][i] = I.geom.penetrationDepth
+            out["shearInc"][i] = I.geom.shearInc.norm()
             out["R0"][i] = phys.R0
             out["Fn"][i] = phys.normalForce.dot(n)
             out["FnNoAdhesion"][i] = phys.normalForceNoAdhesion
