@@ -58,6 +58,7 @@ def build(law):
 n = build("ours")
 dt = timestep.critical_time_step()
 results = {"ours": [], "mindlin": []}
+loop_time = {"ours": [], "mindlin": []}  # InteractionLoop (geometry + physics + law) alone
 for law in ("ours", "mindlin"):  # warm-up (plugin caches, first contacts)
     build(law)
     O.dt = dt
@@ -67,13 +68,21 @@ for r in range(p.repeats):
         build(law)
         O.dt = dt
         O.run(200, True)
+        O.timingEnabled = True
+        loop = [e for e in O.engines if e.__class__.__name__ == "InteractionLoop"][0]
+        loop.execTime = 0
         t0 = time.perf_counter()
         O.run(p.steps, True)
         results[law].append((time.perf_counter() - t0) / p.steps)
+        loop_time[law].append(loop.execTime * 1e-9 / p.steps)
+        O.timingEnabled = False
         contacts = sum(1 for i in O.interactions if i.isReal)
         print(f"  repeat {r} {law:8s}: {results[law][-1] * 1e6:8.2f} µs/step, {contacts} contacts at the end")
 best = {k: min(v) for k, v in results.items()}
 print(f"bench_law_vs_mindlin: {n} spheres, {p.steps} steps x {p.repeats}, dt = {dt:.3e} s, threads = {O.numThreads}")
 print(f"  ours    : {best['ours'] * 1e6:8.2f} µs/step (best)")
 print(f"  Mindlin : {best['mindlin'] * 1e6:8.2f} µs/step (best)")
-print(f"  ratio ours/Mindlin = {best['ours'] / best['mindlin']:.3f} (goal <= 1.05)")
+best_loop = {k: min(v) for k, v in loop_time.items()}
+print(f"  InteractionLoop alone: ours {best_loop['ours'] * 1e6:.2f} µs/step, Mindlin {best_loop['mindlin'] * 1e6:.2f} µs/step, "
+      f"ratio {best_loop['ours'] / best_loop['mindlin']:.3f}")
+print(f"  ratio ours/Mindlin = {best['ours'] / best['mindlin']:.3f} (whole step; goal <= 1.05)")
