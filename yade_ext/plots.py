@@ -36,3 +36,109 @@ def force_overlap(path, curves, title="", hy=None):
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def _particle_selection(n, count=10):
+    return sorted(set(np.linspace(0, n - 1, count).round().astype(int)))
+
+
+def chain_curves(path, s, title=""):
+    """Fig 4.1 style: (a) net force, (b) velocity, (c) deformation of selected particles vs time."""
+    t = s["t"] * 1e6
+    n = s["net_force"].shape[1]
+    sel = _particle_selection(n)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 10), sharex=True)
+    cmap = plt.get_cmap("viridis")
+    for j, i in enumerate(sel):
+        c = cmap(j / max(1, len(sel) - 1))
+        axes[0].plot(t, s["net_force"][:, i] * 1e3, color=c, lw=0.8, label=f"particle {i + 1}")
+        axes[1].plot(t, s["velocity"][:, i], color=c, lw=0.8)
+        axes[2].plot(t, s["deformation"][:, i] * 1e6, color=c, lw=0.8)
+    axes[1].plot(t, s["tool_v"], "k--", lw=1, label="loading element")
+    axes[0].set_ylabel("(a) net force [mN]")
+    axes[1].set_ylabel("(b) velocity [m/s]")
+    axes[2].set_ylabel("(c) deformation [µm]")
+    axes[2].set_xlabel("time [µs]")
+    axes[0].legend(fontsize=6, ncol=2)
+    axes[1].legend(fontsize=7)
+    axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def chain_spacetime(path, s, title="", t_max=None):
+    """Space-time maps (time x particle index) of net force, velocity and deformation; the tracked
+    shock front (largest |net force|) is overlaid on the force map."""
+    t = s["t"] * 1e6
+    n = s["net_force"].shape[1]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), sharey=True)
+    F = s["net_force"] * 1e3
+    lim = np.abs(F).max() or 1.0
+    ext = [t[0], t[-1], 0.5, n + 0.5]
+    im = axes[0].imshow(F.T, aspect="auto", origin="lower", extent=ext, cmap="RdBu_r", vmin=-lim, vmax=lim, interpolation="nearest")
+    fig.colorbar(im, ax=axes[0], label="net force [mN]")
+    ok = s["front"] >= 0
+    axes[0].plot(t[ok], s["front"][ok] + 1, "k.", ms=0.8)
+    im = axes[1].imshow(s["velocity"].T, aspect="auto", origin="lower", extent=ext, cmap="viridis", interpolation="nearest")
+    fig.colorbar(im, ax=axes[1], label="velocity [m/s]")
+    im = axes[2].imshow(s["deformation"].T * 1e6, aspect="auto", origin="lower", extent=ext, cmap="magma", interpolation="nearest")
+    fig.colorbar(im, ax=axes[2], label="deformation [µm]")
+    for a, name in zip(axes, ("(a) shock propagation", "(b) particle velocity", "(c) particle deformation")):
+        a.set_xlabel("time [µs]")
+        a.set_title(name)
+        if t_max:
+            a.set_xlim(t[0], t_max * 1e6)
+    axes[0].set_ylabel("particle")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def energies(path, e, title=""):
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    t = e["t"] * 1e6
+    total = np.zeros_like(t)
+    for k in ("kinetic_on_step", "elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation"):
+        if k in e and np.any(e[k] != 0):
+            ax.plot(t, e[k] * 1e6, label=k)
+            total = total + e[k]
+    ax.plot(t, total * 1e6, "k--", label="sum")
+    ax.set_xlabel("time [µs]")
+    ax.set_ylabel("energy [µJ]")
+    ax.set_title(title or "energy bookkeeping")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def comparison(path, rows, quantities):
+    """Bar charts of summary quantities across rows: rows = [(description, summary dict)],
+    quantities = [(key, label, scale)]."""
+    fig, axes = plt.subplots(1, len(quantities), figsize=(4.5 * len(quantities), 4.5))
+    axes = np.atleast_1d(axes)
+    names = [r[0] for r in rows]
+    for a, (key, label, scale) in zip(axes, quantities):
+        vals = [(r[1].get(key) if r[1].get(key) is not None else np.nan) * scale for r in rows]
+        a.bar(range(len(rows)), vals, color="tab:blue")
+        a.set_xticks(range(len(rows)))
+        a.set_xticklabels(names, rotation=45, ha="right", fontsize=8)
+        a.set_ylabel(label)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def deformation_profiles(path, rows):
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for name, summ in rows:
+        d = np.asarray(summ["final_particle_deformation_m"]) * 1e6
+        ax.plot(np.arange(1, len(d) + 1), d, lw=1, label=name)
+    ax.set_xlabel("particle")
+    ax.set_ylabel("final deformation [µm]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

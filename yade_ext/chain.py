@@ -1,0 +1,163 @@
+"""1D chains (thesis 3.2, 4.1; Papers A and B): build, run and analyse one chain.
+
+A chain of spheres on the x axis (only x motion, no rotation), touching at zero overlap, between a
+loading element at the open end and a rigid dead end. The hammer and the compaction tool act as one
+loading mass (thesis 3.2) with a flat steel face: its contact with particle 1 has R0 = R of the
+particle, and it deforms only elastically (contact-law.md). Its mass is set from the compaction
+energy per gram of powder: 1/2 M v^2 = E_c m_powder.
+
+Stop criterion (``stopCriterion``):
+  'release' (default): run until the loading element has left particle 1 while moving back
+      (its velocity < 0 and no closed contact with particle 1), then for ``afterReleaseTransits``
+      more transit times of the chain (N / sqrt(k/m), k of eq. 2.7), so that the final expansion
+      and separation reach the dead end; or until ``maxTime``.
+  'time': run until ``maxTime``.
+"""
+import math
+import time
+
+import numpy as np
+
+from . import analysis, builders, energy, engines, materials, recorders, timestep
+
+DEFAULTS = dict(
+    nParticles=100,          # number of particles (Paper A: 100)
+    radius=50e-6,            # particle radius [m] (Paper A: diameter 100 µm)
+    steel="",                # 1-based indices of steel particles, e.g. '51-100' or '3,7,9'
+    steelFraction=0.0,       # or a random fraction of steel particles (with seed)
+    seed=1,                  # random seed for steelFraction
+    sizes="",                # other radii: 'R@indices; R@indices', e.g. '75e-6@51-100'
+    voids="",                # gaps before particles: 'gap@indices', e.g. '25e-6@56,57'
+    adhesion=False,          # w = 0.5 J/m^2 between particles (thesis 2.11)
+    compactionEnergy=1.0,    # E_c [J/g of powder] (thesis range 1-6.5 J/g)
+    impactVelocity=10.0,     # [m/s] (thesis 4.1)
+    dt=0.0,                  # time step [s]; 0 = eq. (3.3)
+    sampleInterval=50e-9,    # recording interval [s]
+    stopCriterion="release",  # 'release' or 'time' (see module doc)
+    afterReleaseTransits=2.0,
+    maxTime=2e-3,            # [s] hard limit
+)
+
+STOP_CRITERIA = ("release", "time")
+
+
+def particle_layout(p):
+    """radii, per-particle material names, gaps from the parameters (all validated)."""
+    n = p.nParticles
+    if not (isinstance(n, int) and n >= 2):
+        raise ValueError(f"nParticles={n} must be an integer >= 2")
+    if not p.radius > 0:
+        raise ValueError(f"radius={p.radius} must be > 0")
+    radii = [p.radius] * n
+    for i, r in builders.parse_values_at(p.sizes, n, "sizes").items():
+        if not r > 0:
+            raise ValueError(f"sizes: radius {r} of particle {i + 1} must be > 0")
+        radii[i] = r
+    kind = ["aluminium"] * n
+    for i in builders.parse_index_set(p.steel, n):
+        kind[i] = "steel"
+    if not 0 <= p.steelFraction <= 1:
+        raise ValueError(f"steelFraction={p.steelFraction} must be in [0, 1]")
+    if p.steelFraction > 0:
+        rng = np.random.default_rng(p.seed)
+        for i in rng.choice(n, size=int(round(p.steelFraction * n)), replace=False):
+            kind[int(i)] = "steel"
+    gaps = [0.0] * n
+    for i, g in builders.parse_values_at(p.voids, n, "voids").items():
+        if i == 0:
+            raise ValueError("voids: a gap before particle 1 would separate it from the loading element; use indices >= 2")
+        gaps[i] = g
+    return radii, kind, gaps
+
+
+def transit_time(radius, density, yield_stress):
+    """Time for a wave at the plastic-chain speed 2R sqrt(k/m) to cross one particle [s]."""
+    k = timestep.plastic_stiffness(yield_stress, radius / 2)
+    m = builders.sphere_mass(radius, density)
+    return 1.0 / math.sqrt(k / m)
+
+
+def build(p):
+    """Build the scene in O; returns a dict of handles."""
+    from yade import O
+    if p.stopCriterion not in STOP_CRITERIA:
+        raise ValueError(f"stopCriterion={p.stopCriterion!r} must be one of {STOP_CRITERIA}")
+    if not p.maxTime > 0:
+        raise ValueError(f"maxTime={p.maxTime} must be > 0")
+    if not p.dt >= 0:
+        raise ValueError(f"dt={p.dt} must be >= 0 (0 = eq. 3.3)")
+    radii, kind, gaps = particle_layout(p)
+    O.reset()
+    mats = {"aluminium": materials.aluminium(adhesion=p.adhesion, friction=False),
+            "steel": materials.steel(adhesion=p.adhesion, friction=False)}
+    tool_mat = materials.loading_steel(label="tool")
+    for m in list(mats.values()) + [tool_mat]:
+        O.materials.append(m)
+    ids = builders.add_chain(radii, [mats[k] for k in kind], gaps)
+    x0 = np.array([O.bodies[i].state.pos[0] for i in ids])
+    powder_mass = sum(O.bodies[i].state.mass for i in ids)
+    mass = builders.mass_from_compaction_energy(p.compactionEnergy, powder_mass, p.impactVelocity)
+    tool = builders.add_loading_element(0.0, mass, p.impactVelocity, tool_mat, radii[0], label="tool")
+    dead_end = builders.add_dead_end(x0[-1] + radii[-1])
+    series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval)
+    O.engines = engines.standard_engines(extra=[series.engine])
+    O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
+    O.trackEnergy = True
+    return dict(ids=ids, tool=tool, dead_end=dead_end, x0=x0, radii=np.array(radii), kind=kind, gaps=np.array(gaps),
+                powder_mass=powder_mass, mass=mass, series=series,
+                e0=0.5 * mass * p.impactVelocity ** 2)
+
+
+def _tool_released(tool, first):
+    from yade import O
+    if O.bodies[tool].state.vel[0] >= 0:
+        return False
+    if O.interactions.has(tool, first):
+        I = O.interactions[tool, first]
+        if I.isReal and I.phys.branch != 0:
+            return False
+    return True
+
+
+def run(p, chunk=2000):
+    """Build and run; returns (scene handles, series dict, energies dict, summary dict)."""
+    from yade import O
+    h = build(p)
+    ids, tool = h["ids"], h["tool"]
+    al = materials.ALUMINIUM
+    t_transit = len(ids) * transit_time(min(h["radii"]), al["density"], al["yieldStress"])
+    energies = recorders.EnergySeries()
+    energies.sample()
+    t_release, wall0 = None, time.perf_counter()
+    while O.time < p.maxTime:
+        O.run(min(chunk, max(1, int(math.ceil((p.maxTime - O.time) / O.dt)))), True)
+        energies.sample()
+        if p.stopCriterion == "release":
+            if t_release is None and _tool_released(tool, ids[0]):
+                t_release = O.time
+            if t_release is not None and O.time >= t_release + p.afterReleaseTransits * t_transit:
+                break
+    wall = time.perf_counter() - wall0
+    s = h["series"].arrays()
+    n = len(ids)
+    F, v, d = s["fx"][:, :n], s["vx"][:, :n], s["deformation"][:, :n]
+    front = analysis.shock_front(F)
+    v_pass, v_cycle, events = analysis.shock_speeds(s["t"], front, h["x0"])
+    balance = abs(energy.total_on_step() - h["e0"]) / h["e0"]
+    final_def = [float(x) for x in d[-1]]
+    summary = dict(
+        n_particles=n, dt_s=O.dt, steps=O.iter, wall_clock_s=wall, steps_per_second=O.iter / wall if wall > 0 else None,
+        simulated_time_s=O.time, compaction_energy_J_per_g=p.compactionEnergy, impact_velocity_m_s=p.impactVelocity,
+        loading_mass_kg=h["mass"], loading_mass_over_particle_mass=h["mass"] / O.bodies[ids[0]].state.mass,
+        powder_mass_kg=h["powder_mass"], shock_speed_first_pass_m_s=v_pass, shock_speed_first_cycle_m_s=v_cycle,
+        shock_events_s=events, release_time_s=t_release, stop_criterion=p.stopCriterion,
+        final_loading_element_velocity_m_s=float(O.bodies[tool].state.vel[0]),
+        energy_initial_J=h["e0"], energy_balance_rel_error=balance, energies_final_J=energy.energies(),
+        final_particle_deformation_m=final_def, particle_material=h["kind"], particle_radius_m=[float(r) for r in h["radii"]],
+        gaps_before_m=[float(g) for g in h["gaps"]], adhesion=p.adhesion,
+        parameters={k: getattr(p, k) for k in DEFAULTS},
+    )
+    series = dict(t=s["t"], net_force=F, velocity=v, deformation=d, x=s["x"][:, :n], front=front,
+                  tool_x=s["x"][:, n], tool_v=s["vx"][:, n], tool_force=s["fx"][:, n], dead_end_force=s["fx"][:, n + 1],
+                  x0=h["x0"])
+    return h, series, energies.arrays(), summary

@@ -1,0 +1,44 @@
+"""Recorders: time series of particles and loading elements (C++ ParticleRecorder) and of energies."""
+import numpy as np
+
+FIELDS = ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "deformation")
+
+
+class ParticleSeries:
+    """Wraps a C++ ``ParticleRecorder`` engine sampling ``ids`` every ``interval`` seconds.
+
+    Put ``engine`` in the engine list before NewtonIntegrator (``standard_engines(extra=[...])``);
+    ``arrays()`` returns numpy arrays of shape (n_samples, len(ids)) per field of FIELDS, plus 't'."""
+
+    def __init__(self, ids, interval, label="particleRecorder"):
+        from yade.wrapper import ParticleRecorder
+        if not interval > 0:
+            raise ValueError(f"sampleInterval={interval} s must be > 0")
+        self.ids = list(ids)
+        self.engine = ParticleRecorder(ids=self.ids, virtPeriod=interval, initRun=True, label=label)
+
+    def arrays(self):
+        n = self.engine.nSamples()
+        raw = np.frombuffer(self.engine.rawBytes(), dtype=np.float64).reshape(n, len(self.ids), len(FIELDS))
+        out = {f: raw[:, :, k].copy() for k, f in enumerate(FIELDS)}
+        out["t"] = np.frombuffer(self.engine.timesBytes(), dtype=np.float64).copy()
+        return out
+
+
+class EnergySeries:
+    """Energies sampled from Python (call ``sample()`` between runs of steps)."""
+
+    def __init__(self):
+        self.rows = []
+
+    def sample(self):
+        from yade import O
+        from . import energy
+        e = energy.energies()
+        e["kinetic_on_step"] = energy.kinetic_on_step()
+        e["t"] = O.time
+        self.rows.append(e)
+
+    def arrays(self):
+        keys = self.rows[0].keys() if self.rows else []
+        return {k: np.array([r[k] for r in self.rows]) for k in keys}
