@@ -29,3 +29,21 @@ def fresh_scene():
     O.reset()
     yield
     O.reset()
+
+
+def pytest_addoption(parser):
+    parser.addoption("--full-regression", action="store_true", default=False,
+                     help="compare every stored reference (reference_data/), not only the fast subset")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "full_regression: part of the full regression set (run with --full-regression)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--full-regression"):
+        return
+    skip = pytest.mark.skip(reason="full regression set: run with --full-regression")
+    for item in items:
+        if "full_regression" in item.keywords:
+            item.add_marker(skip)

@@ -10,6 +10,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 SMALL = {
     "law_demo.py": ["steps=60"],
+    "chain_1d.py": ["nParticles=10", "maxTime=20e-6"],
 }
 
 

@@ -99,7 +99,7 @@ def build(p):
     mass = builders.mass_from_compaction_energy(p.compactionEnergy, powder_mass, p.impactVelocity)
     tool = builders.add_loading_element(0.0, mass, p.impactVelocity, tool_mat, radii[0], label="tool")
     dead_end = builders.add_dead_end(x0[-1] + radii[-1])
-    series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval)
+    series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
     O.engines = engines.standard_engines(extra=[series.engine])
     O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
     O.trackEnergy = True

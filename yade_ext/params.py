@@ -79,3 +79,21 @@ def read_params(defaults, argv=None):
         description += "_" + "_".join(f"{k}={v}" for k, v in sorted(overrides.items()))
     description = "".join(c if (c.isalnum() or c in "-_=.") else "_" for c in description)
     return types.SimpleNamespace(description=description, **values)
+
+
+def table_rows(path, defaults):
+    """Rows of a yade-batch table as {description: namespace of all parameters} (defaults + row),
+    read with YADE's own TableParamReader, values evaluated as readParamsFromTable does."""
+    from yade.utils import TableParamReader
+    rows = {}
+    for line, row in sorted(TableParamReader(str(path)).paramDict().items()):
+        values = dict(defaults)
+        for k, v in row.items():
+            if k == "description" or k.startswith("!"):
+                continue
+            if k not in defaults:
+                raise ValueError(f"{path}: line {line}: unknown parameter {k!r}")
+            values[k] = defaults[k] if v == "*" else eval(v, dict(vars(math)))
+        check_types(values, defaults)
+        rows[row["description"]] = types.SimpleNamespace(description=row["description"], **values)
+    return rows

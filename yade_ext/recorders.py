@@ -10,11 +10,14 @@ class ParticleSeries:
     Put ``engine`` in the engine list before NewtonIntegrator (``standard_engines(extra=[...])``);
     ``arrays()`` returns numpy arrays of shape (n_samples, len(ids)) per field of FIELDS, plus 't'."""
 
-    def __init__(self, ids, interval, label="particleRecorder"):
+    def __init__(self, ids, interval, label="particleRecorder", every_step=False):
         from yade.wrapper import ParticleRecorder
+        self.ids = list(ids)
+        if every_step:
+            self.engine = ParticleRecorder(ids=self.ids, iterPeriod=1, initRun=True, label=label)
+            return
         if not interval > 0:
             raise ValueError(f"sampleInterval={interval} s must be > 0")
-        self.ids = list(ids)
         self.engine = ParticleRecorder(ids=self.ids, virtPeriod=interval, initRun=True, label=label)
 
     def arrays(self):

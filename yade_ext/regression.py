@@ -1,0 +1,85 @@
+"""Regression references: what is stored for a run, and how a new run is compared with it.
+
+A reference is small and stable: selected scalars of summary.json and a downsampled copy of the
+main time series (``N_TIMES`` times x every ``PARTICLE_STRIDE``-th particle). They live in
+``reference_data/<scenario>/<description>/`` and are written only by ``tools/make_reference.sh``."""
+import json
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+REFERENCE_DIR = ROOT / "reference_data"
+N_TIMES = 200
+PARTICLE_STRIDE = 5
+
+
+def downsample(series, keys):
+    t = np.asarray(series["t"])
+    idx = np.unique(np.linspace(0, len(t) - 1, N_TIMES).round().astype(int))
+    out = {"t": t[idx]}
+    for k in keys:
+        a = np.asarray(series[k])
+        out[k] = a[idx][:, ::PARTICLE_STRIDE] if a.ndim == 2 else a[idx]
+    return out
+
+
+def save(scenario, description, summary, series, summary_keys, series_keys):
+    d = REFERENCE_DIR / scenario / description
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "summary.json").write_text(json.dumps({k: summary[k] for k in summary_keys}, indent=1, sort_keys=True) + "\n")
+    np.savez_compressed(d / "series.npz", **downsample(series, series_keys))
+    return d
+
+
+def load(scenario, description):
+    d = REFERENCE_DIR / scenario / description
+    if not (d / "summary.json").is_file():
+        raise FileNotFoundError(f"no reference for {scenario}/{description}: run tools/make_reference.sh {scenario}")
+    with np.load(d / "series.npz") as z:
+        series = {k: z[k] for k in z.files}
+    return json.loads((d / "summary.json").read_text()), series
+
+
+def scenarios():
+    """Scenario name -> how its references are made: module (with DEFAULTS and run(p)), the tables
+    whose rows are references, extra named runs, the summary keys and series keys stored."""
+    from . import chain
+    return {
+        "chain_1d": dict(
+            module=chain, tables=["chain_paper_b.table"], extra={"paperA_default": {}},
+            summary_keys=["shock_speed_first_pass_m_s", "shock_speed_first_cycle_m_s", "final_particle_deformation_m",
+                          "final_loading_element_velocity_m_s", "energy_balance_rel_error", "steps", "dt_s", "release_time_s"],
+            series_keys=["velocity", "deformation", "net_force", "tool_v", "tool_x"]),
+    }
+
+
+def reference_runs(name):
+    """{description: parameter namespace} of the references of scenario ``name``."""
+    import types
+    from . import params
+    cfg = scenarios()[name]
+    out = {desc: types.SimpleNamespace(description=desc, **dict(cfg["module"].DEFAULTS, **ov)) for desc, ov in cfg["extra"].items()}
+    for table in cfg["tables"]:
+        out.update(params.table_rows(ROOT / "scripts" / "tables" / table, cfg["module"].DEFAULTS))
+    return out
+
+
+def compare_run(name, desc, summary, series, rtol=1e-6):
+    """Compare a new run with its reference; raises AssertionError naming the first differing item.
+    Scalars within rtol; downsampled series within rtol of their range; the energy balance error
+    only has to stay below 1e-4 (it is a round-off-level number)."""
+    from numpy.testing import assert_allclose
+    cfg = scenarios()[name]
+    ref_summary, ref_series = load(name, desc)
+    for k, v in ref_summary.items():
+        if v is None:
+            assert summary[k] is None, f"{desc}: {k} is {summary[k]}, reference None"
+        elif k == "energy_balance_rel_error":
+            assert summary[k] < 1e-4, f"{desc}: energy balance error {summary[k]}"
+        else:
+            assert_allclose(summary[k], v, rtol=rtol, atol=1e-12 * np.max(np.abs(v)), err_msg=f"{desc}: {k}")
+    new = downsample(series, cfg["series_keys"])
+    for k, v in ref_series.items():
+        scale = np.max(np.abs(v)) or 1.0
+        assert_allclose(new[k], v, rtol=0, atol=rtol * scale, err_msg=f"{desc}: series {k}")
