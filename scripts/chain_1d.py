@@ -13,6 +13,7 @@ Writes out/chain_1d/<description>/: summary.json (shock speeds, dt, energy balan
 deformations...), series.npz (time series per particle and of the loading element, energies),
 fig41_curves.png, spacetime.png, energies.png; and updates out/chain_1d/comparison.{csv,png}.
 """
+# smoke: nParticles=10 maxTime=20e-6
 from yade_ext import chain, compare, output, params, plots
 
 p = params.read_params(chain.DEFAULTS)

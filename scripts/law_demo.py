@@ -9,6 +9,7 @@ Once without adhesion, once with w = 0.5 J/m^2.
 
 Writes out/law_demo/<description>/: force_overlap.png, force_overlap.csv, summary.json.
 """
+# smoke: steps=60
 from yade_ext import loading_path, materials, output, params, plots
 from yade_ext._contact_law import effectiveModulus, makePairConstants
 

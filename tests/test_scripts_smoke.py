@@ -8,19 +8,26 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SMALL = {
-    "law_demo.py": ["steps=60"],
-    "chain_1d.py": ["nParticles=10", "maxTime=20e-6"],
-}
+
+
+def smoke_arguments(script):
+    """Every scenario script declares its small smoke-test parameters in a line '# smoke: a=1 b=2'."""
+    for line in (ROOT / "scripts" / script).read_text().splitlines():
+        if line.startswith("# smoke:"):
+            return line[len("# smoke:"):].split()
+    return None
+
+
+SMALL = {p.name: smoke_arguments(p.name) for p in sorted((ROOT / "scripts").glob("*.py"))}
 
 
 def test_every_script_has_small_parameters():
-    scripts = sorted(p.name for p in (ROOT / "scripts").glob("*.py"))
-    assert scripts, "no scenario scripts"
-    assert sorted(SMALL) == scripts, "add small parameters for every script to SMALL"
+    assert SMALL, "no scenario scripts"
+    missing = [s for s, a in SMALL.items() if a is None]
+    assert not missing, f"scripts without a '# smoke: ...' line: {missing}"
 
 
-@pytest.mark.parametrize("script", sorted(SMALL))
+@pytest.mark.parametrize("script", sorted(s for s, a in SMALL.items() if a is not None))
 def test_script_runs(script, tmp_path):
     env = dict(os.environ, YADE_EXT_OUT=str(tmp_path))
     r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-x", str(ROOT / "scripts" / script)] + SMALL[script], env=env,

@@ -86,20 +86,27 @@ def add_chain(radii, mats, gaps=None, x_first=None):
     return list(O.bodies.append(bodies))
 
 
-def add_loading_element(face_x, mass, velocity, material, half_size, label="", direction=+1):
-    """A rigid flat-faced loading element (Box) with its leading face at x = face_x, moving along x
-    at ``velocity`` [m/s]; ``direction`` +1 means the face points to +x (the element is behind it).
-    Its mass is ``mass`` [kg] whatever its size; it moves along x only."""
+def add_loading_element(face, mass, velocity, material, half_size, label="", direction=+1, axis=0, half_extents=None):
+    """A rigid flat-faced loading element (Box) with its leading face in the plane
+    coordinate[axis] = ``face``, moving along that axis at ``velocity`` [m/s] (signed);
+    ``direction`` +1 means the face points to +axis (the element is behind it). Its mass is ``mass``
+    [kg] whatever its size; it moves along ``axis`` only, without rotation. ``half_extents``
+    (3 values) overrides the cube of half-size ``half_size`` (e.g. a hammer spanning a container)."""
     from yade import O, utils
     if not mass > 0:
         raise ValueError(f"loading element {label!r}: mass={mass} must be > 0")
-    L = half_size
-    centre = face_x - direction * L
-    b = utils.box((centre, 0, 0), (L, L, L), material=material, fixed=False)
+    if axis not in (0, 1, 2):
+        raise ValueError(f"loading element {label!r}: axis={axis} must be 0, 1 or 2")
+    ext = list(half_extents) if half_extents is not None else [half_size] * 3
+    centre = [0.0, 0.0, 0.0]
+    centre[axis] = face - direction * ext[axis]
+    b = utils.box(tuple(centre), tuple(ext), material=material, fixed=False)
     b.state.mass = mass
     b.state.inertia = (1, 1, 1)  # rotations are blocked; a positive value keeps NewtonIntegrator happy
-    b.state.blockedDOFs = ONLY_X
-    b.state.vel = (velocity, 0, 0)
+    b.state.blockedDOFs = "".join(c for c in "xyz" if c != "xyz"[axis]) + "XYZ"
+    vel = [0.0, 0.0, 0.0]
+    vel[axis] = velocity
+    b.state.vel = tuple(vel)
     b.dynamic = True
     return O.bodies.append(b)
 

@@ -40,6 +40,13 @@ DEFAULTS = dict(
 
 STOP_CRITERIA = ("release", "time")
 
+#: Stored regression references (yade_ext.regression; made by tools/make_reference.sh chain_1d).
+REFERENCES = dict(
+    name="chain_1d", tables=["chain_paper_b.table"], extra={"paperA_default": {}},
+    summary_keys=["shock_speed_first_pass_m_s", "shock_speed_first_cycle_m_s", "final_particle_deformation_m",
+                  "final_loading_element_velocity_m_s", "energy_balance_rel_error", "steps", "dt_s", "release_time_s"],
+    series_keys=["velocity", "deformation", "net_force", "tool_v", "tool_x"])
+
 
 def particle_layout(p):
     """radii, per-particle material names, gaps from the parameters (all validated)."""

@@ -41,17 +41,27 @@ def load(scenario, description):
     return json.loads((d / "summary.json").read_text()), series
 
 
+#: Scenario modules of the package; each defines DEFAULTS, run(p) and REFERENCES (see below).
+SCENARIO_MODULES = ("chain", "piston_die", "assembly2d")
+
+
 def scenarios():
-    """Scenario name -> how its references are made: module (with DEFAULTS and run(p)), the tables
-    whose rows are references, extra named runs, the summary keys and series keys stored."""
-    from . import chain
-    return {
-        "chain_1d": dict(
-            module=chain, tables=["chain_paper_b.table"], extra={"paperA_default": {}},
-            summary_keys=["shock_speed_first_pass_m_s", "shock_speed_first_cycle_m_s", "final_particle_deformation_m",
-                          "final_loading_element_velocity_m_s", "energy_balance_rel_error", "steps", "dt_s", "release_time_s"],
-            series_keys=["velocity", "deformation", "net_force", "tool_v", "tool_x"]),
-    }
+    """Scenario name -> how its references are made, from each scenario module's ``REFERENCES``:
+    dict(name=..., tables=[table files in scripts/tables], extra={description: parameter overrides},
+    summary_keys=[...], series_keys=[...]). Modules not (yet) present are skipped."""
+    import importlib
+    out = {}
+    for modname in SCENARIO_MODULES:
+        try:
+            mod = importlib.import_module(f"yade_ext.{modname}")
+        except ModuleNotFoundError as e:
+            if e.name == f"yade_ext.{modname}":
+                continue
+            raise
+        ref = dict(mod.REFERENCES)
+        ref["module"] = mod
+        out[ref["name"]] = ref
+    return out
 
 
 def reference_runs(name):
