@@ -152,7 +152,8 @@ def build(p):
     R = p.radius
     hammer = builders.add_loading_element(face, mass, -p.impactVelocity, hammer_mat, R, label="hammer", axis=1, direction=-1,
                                           half_extents=(W / 2, R, R))
-    series = recorders.ParticleSeries(ids + [hammer, walls["left"], walls["right"], walls["bottom"]], p.sampleInterval)
+    series = recorders.ParticleSeries(ids + [hammer, walls["left"], walls["right"], walls["bottom"]], p.sampleInterval,
+                                      every_step=getattr(p, "sampleEveryStep", False))  # every step: for tests
     O.engines = engines.standard_engines(extra=[series.engine])
     O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
     O.trackEnergy = True
