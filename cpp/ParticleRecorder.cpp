@@ -1,5 +1,6 @@
 #include "ParticleRecorder.hpp"
 #include "ElastoPlasticAdhesive.hpp"
+#include <core/Clump.hpp>
 #include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
@@ -40,7 +41,11 @@ void ParticleRecorder::action()
 	for (size_t c = 0; c < n; ++c) {
 		const auto&     b = Body::byId(ids[c], scene);
 		const State&    s = *b->state;
-		const Vector3r& f = scene->forces.getForce(ids[c]);
+		Vector3r        f = scene->forces.getForce(ids[c]);
+		if (b->isClump()) { // a clump's force is that of its members (NewtonIntegrator sums them itself)
+			for (const auto& m : YADE_CAST<const Clump*>(b->shape.get())->members)
+				f += scene->forces.getForce(m.first);
+		}
 		Real*           d = &data[base + c * nValues];
 		for (int k = 0; k < 3; ++k) {
 			d[k]     = s.pos[k];

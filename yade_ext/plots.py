@@ -142,3 +142,46 @@ def deformation_profiles(path, rows):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def piston_die_history(path, s, summary, title=""):
+    """Figs 4.4/4.5 style: (a) loading-element velocities, (b) SED, SPD and room for separation vs
+    time, with the detected points P0, P1... marked."""
+    t = s["t"] * 1e6
+    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 8), sharex=True)
+    for j, name in enumerate(summary["elements"]):
+        a.plot(t, s["element_v"][:, j], lw=1.2, label=name)
+    b.plot(t, s["SED"] * 1e6, label="SED")
+    b.plot(t, s["SPD"] * 1e6, label="SPD")
+    b.plot(t, s["room_for_separation"] * 1e6, label="room for separation = SPD - SED")
+    for label, name, tt in summary["events"]:
+        for ax in (a, b):
+            ax.axvline(tt * 1e6, color="0.7", lw=0.8, ls=":")
+        a.annotate(label, (tt * 1e6, a.get_ylim()[1]), fontsize=8, ha="center", va="bottom")
+    a.set_ylabel("velocity [m/s]")
+    b.set_ylabel("[µm]")
+    b.set_xlabel("time [µs]")
+    a.legend(fontsize=8)
+    b.legend(fontsize=8)
+    a.set_title(title, pad=14)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def particle_separation_bars(path, rows):
+    """Fig 4.7 style: (a) particle separation per particle for each row, (b) total per row."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.5))
+    for name, summ in rows:
+        sep = np.asarray(summ["particle_separation_m"]) * 1e6
+        a.plot(np.arange(1, len(sep) + 1), sep, lw=1, label=name)
+    a.set_xlabel("particle")
+    a.set_ylabel("separation from its predecessor [µm]")
+    a.legend(fontsize=7)
+    b.bar(range(len(rows)), [r[1]["total_particle_separation_m"] * 1e6 for r in rows])
+    b.set_xticks(range(len(rows)))
+    b.set_xticklabels([r[0] for r in rows], rotation=45, ha="right", fontsize=8)
+    b.set_ylabel("total particle separation [µm]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

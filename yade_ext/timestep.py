@@ -27,16 +27,17 @@ def critical_time_step_from(masses, pairs, ft=DEFAULT_FT):
 
 
 def critical_time_step(bodies=None, ft=DEFAULT_FT):
-    """dt of eq. (3.3) for the spheres of ``bodies`` (default ``O.bodies``) made of
-    ElastoPlasticAdhesiveMat. Every pair of distinct (radius, material) kinds counts as a possible
-    particle pair, so the result does not depend on the current contacts."""
+    """dt of eq. (3.3) for the particles among ``bodies`` (default ``O.bodies``): standalone
+    spheres made of ElastoPlasticAdhesiveMat (clump members, e.g. the curved faces of loading
+    elements, are not particles). Every pair of distinct (radius, material) kinds counts as a
+    possible particle pair, so the result does not depend on the current contacts."""
     from yade.wrapper import ElastoPlasticAdhesiveMat, Sphere
     if bodies is None:
         from yade import O
         bodies = O.bodies
     kinds, masses = set(), []
     for b in bodies:
-        if b is None or not isinstance(b.shape, Sphere) or not isinstance(b.material, ElastoPlasticAdhesiveMat):
+        if b is None or b.isClumpMember or not isinstance(b.shape, Sphere) or not isinstance(b.material, ElastoPlasticAdhesiveMat):
             continue
         masses.append(b.state.mass)
         kinds.add((b.shape.radius, b.material.yieldStress, b.material.c2))
