@@ -30,6 +30,12 @@ Sign convention (thesis 4.3): forces, velocities and displacements are positive 
 the hammer moves in -y. "Hammer velocity" in figures and in the P-point analysis is its downward
 speed -v_y; ``final_hammer_velocity_m_s`` is v_y (positive: rebound).
 
+Hex (and nonhomog) rows: row-averaged y net force, y velocity and deformation (rows counted from the
+hammer) give space-time maps; the shock front is the row with the largest |mean net force| at each
+sample (yade_ext.analysis.shock_front), its mean speeds over the first pass and the first cycle come
+from analysis.shock_speeds, and the compaction cycles (front hammer -> bottom -> hammer) are
+detected on it up to P3 (:func:`compaction_cycles`).
+
 Points P0..P3 (Figs 4.8, 4.9) are detected on the hammer's downward speed u(t): P0 the start,
 P3 the end of loading (the first sample with u <= 0, else the last sample), P2 the knee of u on
 [P0, P3] (largest distance of u above the chord from P0 to P3: the start of the sharp deceleration
@@ -351,7 +357,8 @@ def run(p, vtk_dir=None, chunk=2000):
         front = analysis.shock_front(ra["row_force"])
         depth = h["face0"] - np.array([h["y0"][h["rows"] == j].mean() for j in range(n_rows - 1, -1, -1)])
         v_pass, v_cycle, events = analysis.shock_speeds(t, front, depth)
-        cycles = compaction_cycles(t, front, n_rows)
+        # cycles during loading only (to P3): once the hammer turns back the front is noise
+        cycles = compaction_cycles(t[:P[3] + 1], front[:P[3] + 1], n_rows)
         for c in cycles:
             k = c["top_sample"]
             if k is not None:

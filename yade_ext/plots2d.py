@@ -57,6 +57,8 @@ def positions_and_velocity(path, s, summary, half_thickness, title=""):
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("time [µs]")
     ax.set_ylabel("hammer velocity (downward) [m/s]")
+    ax.yaxis.set_label_position("right")
+    ax.yaxis.tick_right()
     ax.set_title("hammer velocity, points detected")
     fig.suptitle(title)
     fig.savefig(path, dpi=110)
