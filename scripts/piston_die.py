@@ -24,7 +24,9 @@ with output.RunDirectory("piston_die", p.description) as run:
 
 compare.update("piston_die", [("SPD_m", "SPD [m]", 1.0), ("room_for_separation_m", "room for separation [m]", 1.0),
                               ("final_hammer_velocity_m_s", "final hammer velocity [m/s]", 1.0),
-                              ("compaction_evenness_cv", "deformation std/mean [-]", 1.0),
+                              ("first_round_SPD_fraction", "SPD fraction reached in round 1 [-]", 1.0),
+                              ("compaction_rounds", "compaction rounds", 1.0),
+                              ("separated_particles", "separated particles", 1.0),
                               ("total_particle_separation_m", "total particle separation [m]", 1.0)],
                extra_plot=("particle_separation.png", plots.particle_separation_bars))
 print(f"piston_die: results in {run.final}; SED {summary['SED_m']:.3e} m, SPD {summary['SPD_m']:.3e} m, "

@@ -35,10 +35,16 @@ Definitions (thesis 3.3, Fig 3.5):
   particle 1), taking permanent flattening into account: h_res - h when the contact is open.
 - First impact velocities: each element's velocity when the first impact sequence between loading
   elements has ended, i.e. when their mutual contact forces first return to zero.
-- Compaction rounds: the number of times the front element is stopped by the particles (P1, P4...).
-- Final SED, SPD, room for separation: at the end of the final expansion, i.e. when the front face
-  releases particle 1 for the last time (force below 1 % of its maximum for >= 0.5 µs); the values at
-  the end of the run (elements flying back freely) are reported too (``*_end_of_run_m``).
+- Compaction rounds: the number of times the front element is stopped by the particles (P1, P4...);
+  the evenness of the compaction over the rounds (Fig 4.6a) is reported as the SPD reached at the end
+  of each round and the fraction of the final SPD reached in the first (``first_round_SPD_fraction``);
+  ``particle_deformation_cv`` (std/mean of the final particle deformations) measures evenness along
+  the chain.
+- Final SED, SPD, room for separation and particle separations: at the end of the final expansion,
+  when the particles' deformation has settled (SPD within 0.1 % of its final value for the rest of
+  the run); afterwards the elements and separated particles only fly apart at constant velocities.
+  The values at the end of the run are reported too (``*_end_of_run_m``). By construction
+  room for separation = total particle separation + the gap at the rear face (tested).
 
 Stop criterion: the run ends ``afterReleaseTransits`` chain transit times after no further impact
 between the front elements is possible (all of hammer, piston, RA1 moving back, each upstream one
@@ -60,6 +66,8 @@ CASES = {
 }
 #: The front contact must stay open this long to count as released (filters force flicker) [s].
 MIN_OPEN_TIME = 0.5e-6
+#: The final expansion has ended when SPD stays within this fraction of its final value.
+SETTLE_TOLERANCE = 1e-3
 #: A particle counts as separated when its surface gap to its predecessor exceeds this [m].
 SEPARATION_THRESHOLD = 1e-9
 REAR = {"A": False, "B": False, "C": True, "D": False, "E": True}  # RA2 behind the particles?
@@ -86,7 +94,8 @@ DEFAULTS = dict(
 REFERENCES = dict(
     name="piston_die", tables=["piston_die_paper_c.table"], extra={},
     summary_keys=["first_impact_velocities_m_s", "SED_m", "SPD_m", "room_for_separation_m", "total_particle_separation_m",
-                  "final_hammer_velocity_m_s", "steps", "compaction_rounds"],
+                  "final_hammer_velocity_m_s", "steps", "compaction_rounds", "separated_particles", "first_round_SPD_fraction",
+                  "energy_balance_rel_error"],
     series_keys=["element_v", "SED", "SPD"])
 
 
@@ -187,12 +196,13 @@ def build(p):
     record = ids + [elements[e] for e in order] + [struck_force_member[e] for e in order if e in struck_force_member] + [die]
     if REAR[p.case]:
         record.append(members["RA2"][1])
-    series = recorders.ParticleSeries(record, p.sampleInterval)
+    series = recorders.ParticleSeries(record, p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
     O.engines = engines.standard_engines(extra=[series.engine])
     O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
     O.trackEnergy = True
     return dict(case=p.case, ids=ids, x0=x0, elements=elements, members=members, order=order, front=front, die=die, series=series,
                 rear_members=[members["RA2"][1]] if REAR[p.case] else [],
+                rear_id=members["RA2"][0] if REAR[p.case] else die,
                 record=record, struck=struck_force_member, masses={e: masses[e] for e in order}, particle_mass=m_p,
                 e0=0.5 * M_h * p.hammerVelocity ** 2, x_front0=0.0 - p.elementGap, x_rear0=x_end + p.elementGap)
 
@@ -239,30 +249,36 @@ def run(p, chunk=2000):
     return h, *_analyse(p, h, energies, wall, t_free)
 
 
-def particle_separations(h):
-    """Surface gap between each particle and its predecessor (the front face for particle 1),
-    with permanent flattening: h_res - h of an open contact, 0 for a closed one [m]."""
+def _residual_overlaps(h):
+    """Permanent deformation h_res of every pair that has been in contact {(id1, id2): h_res}."""
     from yade import O
-    law = engines.contact_law()
-    hres = {(q.id1, q.id2): q.residualOverlap for q in law.separatedHistory()}
+    hres = {(q.id1, q.id2): (q.residualOverlap if q.yielded else 0.0) for q in engines.contact_law().separatedHistory()}
     for I in O.interactions:
         if I.isReal:
             hres[(min(I.id1, I.id2), max(I.id1, I.id2))] = I.phys.residualOverlap if I.phys.yielded else 0.0
+    return hres
+
+
+def particle_separations(h, x, front_face, rear_face, hres=None):
+    """Surface gaps of the particles at positions ``x`` (centres along the chain): of each particle
+    to its predecessor (the front face for particle 1), with permanent flattening: h_res - h of an
+    open contact, 0 for a closed one; and the gap of the last particle to the rear face [m]."""
+    from yade import O
+    hres = _residual_overlaps(h) if hres is None else hres
     ids = h["ids"]
     R = [O.bodies[i].shape.radius for i in ids]
-    x = [O.bodies[i].state.pos[0] for i in ids]
-    front_box = h["members"][h["front"]][0]
-    face = O.bodies[front_box].state.pos[0] + O.bodies[front_box].shape.extents[0]
-    out = []
+    front_id, rear_id = h["members"][h["front"]][0], h["rear_id"]
+    key = lambda a, b: (min(a, b), max(a, b))
+    seps = []
     for k, i in enumerate(ids):
         if k == 0:
-            overlap = face - (x[0] - R[0])
-            key = (min(front_box, i), max(front_box, i))
+            overlap, pair = front_face - (x[0] - R[0]), key(front_id, i)
         else:
-            overlap = R[k - 1] + R[k] - (x[k] - x[k - 1])
-            key = (ids[k - 1], i)
-        out.append(max(0.0, hres.get(key, 0.0) - overlap))
-    return out
+            overlap, pair = R[k - 1] + R[k] - (x[k] - x[k - 1]), key(ids[k - 1], i)
+        seps.append(max(0.0, hres.get(pair, 0.0) - overlap))
+    rear_overlap = x[-1] + R[-1] - rear_face
+    rear_gap = max(0.0, hres.get(key(ids[-1], rear_id), 0.0) - rear_overlap)
+    return seps, rear_gap
 
 
 def _first_sustained(mask, start, length):
@@ -350,11 +366,28 @@ def _analyse(p, h, energies, wall, t_free):
     min_open = max(2, int(round(MIN_OPEN_TIME / p.sampleInterval)))
     events = _events(t, pressing, struck, element_v[:, order.index(h["front"])], min_open)
     rounds = sum(1 for e in events if e[1] == "front element stops")
-    # "final" values: when the front face released particle 1 for the last time (the end of the
-    # final expansion), not after the elements have flown back freely for the rest of the run
-    pressed = np.where(pressing)[0]
-    k_fin = min(int(pressed[-1]) + 1, len(t) - 1) if len(pressed) else len(t) - 1
-    seps = particle_separations(h)
+    # "final" values: at the end of the final expansion, when the particles' deformation has settled
+    # (SPD within SETTLE_TOLERANCE of its final value for the rest of the run); later the loading
+    # elements and separated particles only fly apart at constant velocities
+    off = np.abs(SPD - SPD[-1]) > SETTLE_TOLERANCE * max(abs(SPD[-1]), 1e-300)
+    k_fin = int(np.where(off)[0][-1]) + 1 if off.any() else 0
+    k_fin = min(k_fin, len(t) - 1)
+    hres = _residual_overlaps(h)
+    from yade import O as _O
+    front_box = _O.bodies[h["members"][h["front"]][0]]
+    j_front = order.index(h["front"])
+    front_offset = front_box.state.pos[0] + front_box.shape.extents[0] - _O.bodies[h["elements"][h["front"]]].state.pos[0]
+    front_face = element_x[:, j_front] + front_offset
+    if "RA2" in order:
+        rb = _O.bodies[h["members"]["RA2"][0]]
+        rear_face = element_x[:, order.index("RA2")] + (rb.state.pos[0] - rb.shape.extents[0] - _O.bodies[h["elements"]["RA2"]].state.pos[0])
+    else:
+        rear_face = np.full_like(t, _O.bodies[h["die"]].state.pos[0])
+    x_p = s["x"][:, :n]
+    seps, rear_gap = particle_separations(h, x_p[k_fin], front_face[k_fin], rear_face[k_fin], hres)
+    seps_end, rear_gap_end = particle_separations(h, x_p[-1], front_face[-1], rear_face[-1], hres)
+    # compaction evenness over time (Fig 4.6a): SPD reached at the end of each round (each release)
+    spd_rounds = [float(np.interp(tt, t, SPD)) for _, name, tt in events if name == "particles push it free"]
     hammer_v = float(O.bodies[h["elements"]["hammer"]].state.vel[0])
     final_def = s["deformation"][-1, :n]
     summary = dict(
@@ -365,10 +398,12 @@ def _analyse(p, h, energies, wall, t_free):
         SED_m=float(SED[k_fin]), SPD_m=float(SPD[k_fin]), room_for_separation_m=float(SPD[k_fin] - SED[k_fin]),
         SED_end_of_run_m=float(SED[-1]), SPD_end_of_run_m=float(SPD[-1]), room_for_separation_end_of_run_m=float(SPD[-1] - SED[-1]),
         max_SED_m=float(SED.max()), max_SPD_m=float(SPD.max()),
-        particle_separation_m=seps, total_particle_separation_m=float(sum(seps)),
+        particle_separation_m=seps, total_particle_separation_m=float(sum(seps)), rear_gap_m=rear_gap,
+        total_particle_separation_end_of_run_m=float(sum(seps_end)), rear_gap_end_of_run_m=rear_gap_end,
         separated_particles=int(sum(1 for x in seps if x > SEPARATION_THRESHOLD)),
         final_particle_deformation_m=[float(x) for x in final_def],
-        compaction_evenness_cv=float(np.std(final_def) / np.mean(final_def)) if np.mean(final_def) > 0 else None,
+        particle_deformation_cv=float(np.std(final_def) / np.mean(final_def)) if np.mean(final_def) > 0 else None,
+        SPD_after_rounds_m=spd_rounds, first_round_SPD_fraction=spd_rounds[0] / float(SPD[k_fin]) if spd_rounds and SPD[k_fin] > 0 else None,
         compaction_rounds=rounds, events=events, free_time_s=t_free,
         final_hammer_velocity_m_s=hammer_v,
         final_element_velocities_m_s={e: float(O.bodies[h["elements"][e]].state.vel[0]) for e in order},

@@ -82,13 +82,26 @@ def compare_run(name, desc, summary, series, rtol=1e-6):
     from numpy.testing import assert_allclose
     cfg = scenarios()[name]
     ref_summary, ref_series = load(name, desc)
-    for k, v in ref_summary.items():
+
+    def flat(d):
+        out = {}
+        for k, v in d.items():
+            if isinstance(v, dict):
+                out.update({f"{k}.{kk}": vv for kk, vv in flat(v).items()})
+            else:
+                out[k] = v
+        return out
+
+    new_summary = flat(summary)
+    for k, v in flat(ref_summary).items():
+        summary_v = new_summary.get(k)
         if v is None:
-            assert summary[k] is None, f"{desc}: {k} is {summary[k]}, reference None"
+            assert summary_v is None, f"{desc}: {k} is {summary_v}, reference None"
         elif k == "energy_balance_rel_error":
-            assert summary[k] < 1e-4, f"{desc}: energy balance error {summary[k]}"
+            assert summary_v < 1e-4, f"{desc}: energy balance error {summary_v}"
         else:
-            assert_allclose(summary[k], v, rtol=rtol, atol=1e-12 * np.max(np.abs(v)), err_msg=f"{desc}: {k}")
+            assert summary_v is not None, f"{desc}: {k} missing"
+            assert_allclose(summary_v, v, rtol=rtol, atol=1e-12 * np.max(np.abs(v)), err_msg=f"{desc}: {k}")
     new = downsample(series, cfg["series_keys"])
     for k, v in ref_series.items():
         scale = np.max(np.abs(v)) or 1.0

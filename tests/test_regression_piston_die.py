@@ -1,0 +1,55 @@
+"""Regression of the piston-die assembly against reference_data/piston_die (tools/make_reference.sh
+piston_die), plus the thesis's qualitative findings (4.2) that hold robustly in these results.
+
+Fast subset (default run): case D with adhesion — the relaxation-assist mechanism (four compaction
+rounds, three loading elements) with adhesion, the most demanding single row (~10 s). The other nine
+rows run with ``tools/test.sh --full-regression``. Tolerances: yade_ext.regression.compare_run
+(deterministic single-thread runs: rtol 1e-6)."""
+import pytest
+
+from yade_ext import regression
+
+FAST = ("D_adhesion",)
+FULL = ("A", "B", "C", "D", "E", "A_adhesion", "B_adhesion", "C_adhesion", "E_adhesion")
+
+
+def run_and_compare(desc):
+    p = regression.reference_runs("piston_die")[desc]
+    h, series, energies, summary = regression.scenarios()["piston_die"]["module"].run(p)
+    regression.compare_run("piston_die", desc, summary, series)
+
+
+def test_every_reference_is_covered():
+    assert sorted(FAST + FULL) == sorted(regression.reference_runs("piston_die"))
+
+
+@pytest.mark.parametrize("desc", FAST)
+def test_fast_subset(desc):
+    run_and_compare(desc)
+
+
+@pytest.mark.full_regression
+@pytest.mark.parametrize("desc", FULL)
+def test_full_set(desc):
+    run_and_compare(desc)
+
+
+@pytest.mark.parametrize("adhesion", ["", "_adhesion"])
+def test_thesis_findings_in_the_references(adhesion):
+    """Robust in our results, with and without adhesion (see README for what is not): the more
+    loading elements, the less kinetic energy the hammer keeps (|final velocity| A > B > C > D, E;
+    thesis Fig 4.6c), the more SPD (A < B < C < D, E; Fig 4.6b), and the more compaction rounds
+    (A: 1 < B, C: 2 < D, E: 4; the 'smooth compaction' of 4.2)."""
+    rows = {c: regression.load("piston_die", c + adhesion)[0] for c in "ABCDE"}
+    v = {c: abs(rows[c]["final_hammer_velocity_m_s"]) for c in "ABCDE"}
+    assert v["A"] > v["B"] > v["C"] > max(v["D"], v["E"])
+    spd = {c: rows[c]["SPD_m"] for c in "ABCDE"}
+    assert spd["A"] < spd["B"] < spd["C"] < min(spd["D"], spd["E"])
+    r = {c: rows[c]["compaction_rounds"] for c in "ABCDE"}
+    assert r["A"] < min(r["B"], r["C"]) <= max(r["B"], r["C"]) < min(r["D"], r["E"])
+
+
+def test_adhesion_separates_fewer_particles_when_a_piston_is_used():
+    """Thesis 4.2: with adhesion fewer particles separate (cases B-E; in case A the count is equal)."""
+    for c in "BCDE":
+        assert regression.load("piston_die", c + "_adhesion")[0]["separated_particles"] < regression.load("piston_die", c)[0]["separated_particles"]
