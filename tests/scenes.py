@@ -1,5 +1,4 @@
 """Small dynamic scenes shared by the tests."""
-import math
 
 from yade_ext import engines, materials
 

@@ -74,7 +74,6 @@ def test_plastic_collision_energy_balance(adhesion):
     err = np.abs(rec["total"] - rec["ke0"]) / rec["ke0"]
     assert err.max() < 1e-4
     assert abs(rec["tracker_total"][-1] - rec["ke0"]) / rec["ke0"] < 1e-4
-    from yade import O
     e = energy.energies()
     assert e["plasticDissipation"] > 0.5 * rec["ke0"]  # most of the energy goes into plastic work at 10 m/s
     if adhesion:

@@ -4,7 +4,7 @@ import math
 import pytest
 
 import scenes
-from yade_ext import engines, materials
+from yade_ext import materials
 
 BAD = [
     ("young", 0.0), ("young", -70e9), ("poisson", 0.5), ("poisson", -1.0), ("poisson", 0.7), ("density", 0.0),

@@ -1,7 +1,6 @@
 """Piston-die assembly (thesis 3.3, 4.2): rigid-body collisions, energy, SED/SPD bookkeeping."""
 import types
 
-import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 

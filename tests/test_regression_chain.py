@@ -19,9 +19,7 @@ def _rows():
 
 
 def run_and_compare(desc):
-    p = regression.reference_runs("chain_1d")[desc]
-    h, series, energies, summary = regression.scenarios()["chain_1d"]["module"].run(p)
-    regression.compare_run("chain_1d", desc, summary, series)
+    regression.run_and_compare("chain_1d", desc)
 
 
 @pytest.mark.parametrize("desc", FAST)

@@ -14,9 +14,7 @@ FULL = ("A", "B", "C", "D", "E", "A_adhesion", "B_adhesion", "C_adhesion", "E_ad
 
 
 def run_and_compare(desc):
-    p = regression.reference_runs("piston_die")[desc]
-    h, series, energies, summary = regression.scenarios()["piston_die"]["module"].run(p)
-    regression.compare_run("piston_die", desc, summary, series)
+    regression.run_and_compare("piston_die", desc)
 
 
 def test_every_reference_is_covered():

@@ -14,11 +14,10 @@ Stop criterion (``stopCriterion``):
   'time': run until ``maxTime``.
 """
 import math
-import time
 
 import numpy as np
 
-from . import analysis, builders, energy, engines, materials, recorders, timestep
+from . import analysis, builders, energy, engines, materials, recorders, runner, timestep
 
 DEFAULTS = dict(
     nParticles=100,          # number of particles (Paper A: 100)
@@ -134,17 +133,8 @@ def run(p, chunk=2000):
     al = materials.ALUMINIUM
     t_transit = len(ids) * transit_time(min(h["radii"]), al["density"], al["yieldStress"])
     energies = recorders.EnergySeries()
-    energies.sample()
-    t_release, wall0 = None, time.perf_counter()
-    while O.time < p.maxTime:
-        O.run(min(chunk, max(1, int(math.ceil((p.maxTime - O.time) / O.dt)))), True)
-        energies.sample()
-        if p.stopCriterion == "release":
-            if t_release is None and _tool_released(tool, ids[0]):
-                t_release = O.time
-            if t_release is not None and O.time >= t_release + p.afterReleaseTransits * t_transit:
-                break
-    wall = time.perf_counter() - wall0
+    released = (lambda: _tool_released(tool, ids[0])) if p.stopCriterion == "release" else (lambda: False)
+    t_release, wall = runner.run_until_event(p.maxTime, released, p.afterReleaseTransits * t_transit, chunk, energies)
     s = h["series"].arrays()
     n = len(ids)
     F, v, d = s["fx"][:, :n], s["vx"][:, :n], s["deformation"][:, :n]

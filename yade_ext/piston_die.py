@@ -50,12 +50,9 @@ Stop criterion: the run ends ``afterReleaseTransits`` chain transit times after 
 between the front elements is possible (all of hammer, piston, RA1 moving back, each upstream one
 at least as fast as the next, their mutual contacts and the front face contact open), or at maxTime.
 """
-import math
-import time
-
 import numpy as np
 
-from . import analysis, builders, chain, energy, engines, materials, recorders, timestep
+from . import builders, chain, energy, engines, materials, recorders, runner, timestep
 
 CASES = {
     "A": ("hammer",),
@@ -230,22 +227,14 @@ def _touching_front(h):
 
 
 def run(p, chunk=2000):
-    from yade import O
+    """Build and run; returns (scene handles, series dict, energies dict, summary dict)."""
     h = build(p)
     ids = h["ids"]
     al = materials.ALUMINIUM
     t_transit = len(ids) * chain.transit_time(p.radius, al["density"], al["yieldStress"])
     energies = recorders.EnergySeries()
-    energies.sample()
-    t_free, wall0 = None, time.perf_counter()
-    while O.time < p.maxTime:
-        O.run(min(chunk, max(1, int(math.ceil((p.maxTime - O.time) / O.dt)))), True)
-        energies.sample()
-        if t_free is None and _no_more_front_impacts(h):
-            t_free = O.time
-        if t_free is not None and O.time >= t_free + p.afterReleaseTransits * t_transit:
-            break
-    wall = time.perf_counter() - wall0
+    t_free, wall = runner.run_until_event(p.maxTime, lambda: _no_more_front_impacts(h), p.afterReleaseTransits * t_transit, chunk,
+                                          energies)
     return h, *_analyse(p, h, energies, wall, t_free)
 
 
@@ -373,16 +362,16 @@ def _analyse(p, h, energies, wall, t_free):
     k_fin = int(np.where(off)[0][-1]) + 1 if off.any() else 0
     k_fin = min(k_fin, len(t) - 1)
     hres = _residual_overlaps(h)
-    from yade import O as _O
-    front_box = _O.bodies[h["members"][h["front"]][0]]
+
+    front_box = O.bodies[h["members"][h["front"]][0]]
     j_front = order.index(h["front"])
-    front_offset = front_box.state.pos[0] + front_box.shape.extents[0] - _O.bodies[h["elements"][h["front"]]].state.pos[0]
+    front_offset = front_box.state.pos[0] + front_box.shape.extents[0] - O.bodies[h["elements"][h["front"]]].state.pos[0]
     front_face = element_x[:, j_front] + front_offset
     if "RA2" in order:
-        rb = _O.bodies[h["members"]["RA2"][0]]
-        rear_face = element_x[:, order.index("RA2")] + (rb.state.pos[0] - rb.shape.extents[0] - _O.bodies[h["elements"]["RA2"]].state.pos[0])
+        rb = O.bodies[h["members"]["RA2"][0]]
+        rear_face = element_x[:, order.index("RA2")] + (rb.state.pos[0] - rb.shape.extents[0] - O.bodies[h["elements"]["RA2"]].state.pos[0])
     else:
-        rear_face = np.full_like(t, _O.bodies[h["die"]].state.pos[0])
+        rear_face = np.full_like(t, O.bodies[h["die"]].state.pos[0])
     x_p = s["x"][:, :n]
     seps, rear_gap = particle_separations(h, x_p[k_fin], front_face[k_fin], rear_face[k_fin], hres)
     seps_end, rear_gap_end = particle_separations(h, x_p[-1], front_face[-1], rear_face[-1], hres)

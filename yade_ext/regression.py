@@ -106,3 +106,10 @@ def compare_run(name, desc, summary, series, rtol=1e-6):
     for k, v in ref_series.items():
         scale = np.max(np.abs(v)) or 1.0
         assert_allclose(new[k], v, rtol=0, atol=rtol * scale, err_msg=f"{desc}: series {k}")
+
+
+def run_and_compare(name, desc):
+    """Run reference ``desc`` of scenario ``name`` again and compare it with its stored reference."""
+    p = reference_runs(name)[desc]
+    h, series, energies, summary = scenarios()[name]["module"].run(p)
+    compare_run(name, desc, summary, series)
