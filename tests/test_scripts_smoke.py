@@ -53,3 +53,11 @@ def test_law_demo_outputs_are_physical(tmp_path):
     import numpy as np
     data = np.loadtxt(run / "force_overlap.csv", delimiter=",", skiprows=1)
     assert data.shape == (400, 5) and np.all(data[:, 1] >= 0)
+
+
+def test_console_has_our_classes_and_package():
+    """The YADE console started by bin/yade knows the plugin's classes and yade_ext's submodules."""
+    cmd = ("m = yade_ext.materials.aluminium(); law = Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive(); "
+           "print('CONSOLE', m.yieldStress, yade_ext.timestep.DEFAULT_FT, law.keepSeparated)\nexit()\n")
+    r = subprocess.run([str(ROOT / "bin" / "yade"), "-n"], input=cmd, capture_output=True, text=True, timeout=120)
+    assert "CONSOLE 146000000.0 0.01 False" in r.stdout, r.stdout + r.stderr

@@ -23,3 +23,15 @@ __version__ = "0.1.0"
 
 #: Names of the energies the contact law reports to ``O.energy`` (besides YADE's ``kinetic``).
 ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")
+
+_SUBMODULES = ("analysis", "builders", "chain", "compare", "energy", "engines", "loading_path", "materials", "output", "params",
+               "piston_die", "plots", "recorders", "regression", "runner", "timestep", "assembly2d", "packing2d", "plots2d")
+
+
+def __getattr__(name):
+    """``yade_ext.materials`` etc. work after a bare ``import yade_ext`` (as in the YADE console),
+    importing the submodule on first use."""
+    if name in _SUBMODULES:
+        import importlib
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'yade_ext' has no attribute {name!r}")
