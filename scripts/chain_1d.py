@@ -21,8 +21,7 @@ handles, series, energies, summary = chain.run(p)
 
 title = f"chain_1d {p.description}: {summary['n_particles']} particles, {p.compactionEnergy} J/g, {p.impactVelocity} m/s"
 with output.RunDirectory("chain_1d", p.description) as run:
-    run.write_json("summary.json", summary)
-    run.save_npz("series.npz", **series, **{"energy_" + k: v for k, v in energies.items()})
+    run.save_results(summary, series, energies)
     plots.chain_curves(run.path / "fig41_curves.png", series, title)
     first_cycle = summary["shock_events_s"]["t_first_cycle"]
     plots.chain_spacetime(run.path / "spacetime.png", series, title, t_max=3 * first_cycle if first_cycle else None)

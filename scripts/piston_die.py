@@ -17,8 +17,7 @@ handles, series, energies, summary = piston_die.run(p)
 
 title = f"piston_die {p.description}: case {p.case}{' with adhesion' if p.adhesion else ''}, {p.hammerVelocity} m/s"
 with output.RunDirectory("piston_die", p.description) as run:
-    run.write_json("summary.json", summary)
-    run.save_npz("series.npz", **series, **{"energy_" + k: v for k, v in energies.items()})
+    run.save_results(summary, series, energies)
     plots.piston_die_history(run.path / "history.png", series, summary, title)
     plots.energies(run.path / "energies.png", energies, title)
 

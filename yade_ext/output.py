@@ -87,6 +87,12 @@ class RunDirectory:
                 raise ValueError(f"{name}:{k} contains non-finite values")
         np.savez_compressed(self.path / name, **arrays)
 
+    def save_results(self, summary, series, energies):
+        """The standard files of a scenario run: summary.json and series.npz (time series plus the
+        energies, prefixed ``energy_``)."""
+        self.write_json("summary.json", summary)
+        self.save_npz("series.npz", **series, **{"energy_" + k: v for k, v in energies.items()})
+
     def save_csv(self, name, header, columns):
         cols = [np.asarray(c, dtype=float) for c in columns]
         data = np.column_stack(cols)
