@@ -39,8 +39,9 @@ void ParticleRecorder::action()
 	data.resize(base + n * nValues, 0.0);
 	times.push_back(scene->time);
 	for (size_t c = 0; c < n; ++c) {
-		const auto&     b = Body::byId(ids[c], scene);
-		const State&    s = *b->state;
+		const auto& b = Body::byId(ids[c], scene);
+		if (!b) throw std::runtime_error("ParticleRecorder: recorded body " + std::to_string(ids[c]) + " was erased");
+		const State& s = *b->state;
 		Vector3r        f = scene->forces.getForce(ids[c]);
 		if (b->isClump()) { // a clump's force is that of its members (NewtonIntegrator sums them itself)
 			for (const auto& m : YADE_CAST<const Clump*>(b->shape.get())->members)

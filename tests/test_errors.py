@@ -67,3 +67,26 @@ def test_timestep_needs_particles():
     from yade_ext import timestep
     with pytest.raises(ValueError, match="no sphere"):
         timestep.critical_time_step([])
+
+
+def test_recorder_reports_erased_body():
+    """Erasing a recorded body is an error naming it, not a crash."""
+    from yade import O
+    from yade_ext import recorders
+    id1, id2, _ = scenes.two_sphere_collision(1.0)
+    rec = recorders.ParticleSeries([id1, id2], 1e-9)
+    O.engines = O.engines[:-1] + [rec.engine] + O.engines[-1:]
+    O.run(3, True)
+    O.bodies.erase(id2)
+    with pytest.raises(RuntimeError, match=f"recorded body {id2} was erased"):
+        O.run(3, True)
+
+
+def test_recorder_rejects_unknown_ids():
+    from yade import O
+    from yade_ext import recorders
+    id1, id2, _ = scenes.two_sphere_collision(1.0)
+    rec = recorders.ParticleSeries([id1, 99], 1e-9)
+    O.engines = O.engines[:-1] + [rec.engine] + O.engines[-1:]
+    with pytest.raises(RuntimeError, match=r"ids\[1\]=99 is not a body"):
+        O.run(2, True)

@@ -41,7 +41,7 @@ def full_path(hy):
     return np.concatenate(legs)
 
 
-def run_and_reference(partner, adhesion, flat_frictmat=False):
+def run_and_reference(partner, adhesion, flat_frictmat=False, hertzian=False):
     p = reference_pair(partner, adhesion, flat_frictmat)
     path = full_path(p.hy)
     mat = materials.aluminium(adhesion=adhesion, friction=False)
@@ -50,7 +50,7 @@ def run_and_reference(partner, adhesion, flat_frictmat=False):
         mat1 = FrictMat(young=210e9, poisson=0.3, density=7800, frictionAngle=0)
     else:
         mat1 = mat
-    rec = loading_path.drive_pair(path, partner, mat1, mat, R, R)
+    rec = loading_path.drive_pair(path, partner, mat1, mat, R, R, hertzian=hertzian)
     h = np.where(rec["exists"] > 0, rec["hGeom"], path)  # YADE's own overlap where it computed one
     c = ref.Contact(p)
     expected = [c.step(x) for x in h]
@@ -78,11 +78,12 @@ def test_branches_follow_closed_forms(partner, adhesion):
         assert_allclose(rec["Fx1"], -exp["F"], rtol=RTOL, atol=RTOL * scale)
 
 
+@pytest.mark.parametrize("hertzian", [False, True])
 @pytest.mark.parametrize("partner", ["sphere", "wall", "box", "facet"])
-def test_effective_radius_sphere_and_flat(partner):
+def test_effective_radius_sphere_and_flat(partner, hertzian):
     """R0 = R1 R2/(R1+R2) (2.1) for two spheres, R0 = R of the sphere against a flat body, whatever
-    radius YADE's Ig2 reports for the flat body (contact-law.md)."""
-    p, rec, _ = run_and_reference(partner, False)
+    radius YADE's Ig2 reports for the flat body (its ``hertzian`` flag; contact-law.md)."""
+    p, rec, _ = run_and_reference(partner, False, hertzian=hertzian)
     in_contact = rec["exists"] > 0
     expected = R / 2 if partner == "sphere" else R
     assert_allclose(rec["R0"][in_contact], expected, rtol=1e-15)

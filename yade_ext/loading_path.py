@@ -18,12 +18,14 @@ RECORDED = ("h", "hGeom", "shearInc", "R0", "Fn", "FnNoAdhesion", "Fad", "a", "b
 
 
 def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, radius2=50e-6, tangential=None, dt=1e-9,
-               track_energy=True):
+               track_energy=True, hertzian=False):
     """Impose the overlaps ``overlaps`` [m] (one per step) between body 1 and sphere 2.
 
     partner: 'sphere' (body 1 a sphere of radius1), 'wall', 'box' or 'facet' (body 1 flat).
     mat1, mat2: materials (default aluminium without adhesion/friction for both).
     tangential: optional per-step tangential displacement of sphere 2 along y [m].
+    hertzian: the ``hertzian`` flag of YADE's Wall/Box/Facet Ig2 functors (radius they report for the
+    flat body); the law must give R0 = R of the sphere either way.
     Returns a dict of numpy arrays, one value per step (see RECORDED); 'exists' tells whether the
     interaction existed (False once it was deleted at separation).
     """
@@ -66,6 +68,9 @@ def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, 
     id1, id2 = O.bodies.append([b1, b2])
     # No integrator: positions are imposed. Without NewtonIntegrator the collider runs every step.
     O.engines = engines.standard_engines(integrator=False)
+    for f in O.engines[2].geomDispatcher.functors:
+        if hasattr(f, "hertzian"):
+            f.hertzian = hertzian
     O.dt = dt
     O.trackEnergy = track_energy
     out = {k: np.zeros(len(overlaps)) for k in RECORDED}
