@@ -161,7 +161,7 @@ def test_friction_and_adhesion_effects_on_the_random_assembly():
     then not spent on plastic work: the final compact deformation is smaller with friction (ratio
     < 0.9 asserted; 0.63-0.79 observed over seeds 1-6). Adhesion does work on the closing contacts
     (adhesionWork < 0), which adds to the plastic work: the final compact deformation is larger with
-    adhesion (1.02-1.11 times over seeds 1-6; only the sign is asserted). The thesis reports more
+    adhesion (1.02-1.15 times over seeds 1-6; only the sign is asserted). The thesis reports more
     compact deformation with friction (Fig 4.10b): this model does not reproduce that."""
     runs = {}
     for fr, ad in ((False, False), (True, False), (False, True)):
