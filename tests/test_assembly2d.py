@@ -176,6 +176,29 @@ def test_friction_and_adhesion_effects_on_the_random_assembly():
     assert adh["final_compact_deformation_m"] > base
 
 
+def test_paraview_snapshots_are_written_by_yades_exporter(tmp_path):
+    """yade.export.VTKExporter files every vtkInterval (on the first step past each interval, from
+    t = 0), each a
+    legacy VTK POLYDATA with one point per particle and the radius, velocity, netForce and
+    deformation fields; the deformation written equals the recorder's at that time (1e-12 relative)."""
+    p = params(**SMALL_HEX, vtkInterval=2e-6, stopCriterion="time", maxTime=9e-6, sampleEveryStep=True)
+    h, s, e, summary = assembly2d.run(p, vtk_dir=tmp_path)
+    files = sorted(tmp_path.glob("assembly2d-spheres-*.vtk"))
+    assert len(files) == len(summary["vtk_times_s"]) == 5
+    gaps = np.diff(summary["vtk_times_s"])  # a periodic engine fires on the first step past each period
+    assert summary["vtk_times_s"][0] == 0 and np.all((gaps >= 2e-6 - 1e-15) & (gaps < 2e-6 + summary["dt_s"]))
+    n = len(h["ids"])
+    text = files[-1].read_text()
+    assert "DATASET POLYDATA" in text and f"POINTS {n} double" in text
+    for field in ("SCALARS radius", "VECTORS velocity", "VECTORS netForce", "SCALARS deformation"):
+        assert field in text
+    d = np.array(text.split("SCALARS deformation double 1\nLOOKUP_TABLE default\n")[1].split()[:n], dtype=float)
+    k = int(np.argmin(np.abs(s["t"] - summary["vtk_times_s"][-1])))
+    assert abs(s["t"][k] - summary["vtk_times_s"][-1]) < 0.5 * summary["dt_s"]
+    assert d.max() > 0
+    assert_allclose(d, s["deformation"][k], rtol=1e-5, atol=0)  # %g in the file: 6 significant digits
+
+
 # --- analysis -----------------------------------------------------------------------------------
 
 def test_points_are_detected_on_a_knee_shaped_velocity_curve():

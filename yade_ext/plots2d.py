@@ -38,7 +38,8 @@ def positions_and_velocity(path, s, summary, half_thickness, title=""):
     t = s["t"] * 1e6
     u = -s["hammer_v"]
     vmax = max(float(s["deformation"][P].max()) * 1e6, 1e-6)
-    fig = plt.figure(figsize=(16, 5.2))
+    aspect = summary["initial_height_m"] / summary["container_width_m"]  # tall lattices get a taller figure
+    fig = plt.figure(figsize=(16, float(np.clip(2.5 + 1.6 * aspect, 5.2, 9.0))))
     gs = fig.add_gridspec(1, 5, width_ratios=[1, 1, 1, 1, 1.5])
     coll = None
     for j, k in enumerate(P):
