@@ -232,6 +232,7 @@ def test_bad_parameters_are_named():
                     (dict(case="random", packingFraction=0.7), "packingFraction"), (dict(smallFraction=1.5), "smallFraction"),
                     (dict(compactionEnergy=0.0), "compactionEnergy"), (dict(impactVelocity=-5.0), "impactVelocity"),
                     (dict(stopCriterion="never"), "stopCriterion"), (dict(smallRadiusMin=0.0), "smallRadiusMin"),
-                    (dict(case="random", nParticles=0), "nParticles"), (dict(sampleInterval=0.0), "sampleInterval")]:
+                    (dict(case="random", nParticles=0), "nParticles"), (dict(sampleInterval=0.0), "sampleInterval"),
+                    (dict(seed=-1), "seed"), (dict(case="random", widthRadii=1.0), "widthRadii"), (dict(dt=-1e-9), "dt")]:
         with pytest.raises(ValueError, match=msg):
             assembly2d.build(params(**kw))

@@ -101,6 +101,10 @@ def _check(p):
     for name in ("smallFraction", "steelFraction"):
         if not 0 <= getattr(p, name) <= 1:
             raise ValueError(f"{name}={getattr(p, name)} must be in [0, 1]")
+    if not (isinstance(p.seed, int) and p.seed >= 0):
+        raise ValueError(f"seed={p.seed!r} must be an integer >= 0")
+    if p.case == "random" and not width_radii(p) >= 2:
+        raise ValueError(f"widthRadii={p.widthRadii} must be >= 2 (one diameter) for the random case")
     if not 0 < p.smallRadiusMin <= 1:
         raise ValueError(f"smallRadiusMin={p.smallRadiusMin} must be in (0, 1]")
 
