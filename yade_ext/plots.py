@@ -67,33 +67,44 @@ def chain_curves(path, s, title=""):
     plt.close(fig)
 
 
-def chain_spacetime(path, s, title="", t_max=None):
-    """Space-time maps (time x particle index) of net force, velocity and deformation; the tracked
-    shock front (largest |net force|) is overlaid on the force map."""
-    t = s["t"] * 1e6
-    n = s["net_force"].shape[1]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), sharey=True)
-    F = s["net_force"] * 1e3
+def spacetime_maps(path, t, force, velocity, deformation, front, labels, titles, ylabel, title="", t_max=None,
+                   downward=False, markers=()):
+    """Three space-time maps (time x particle or row): net force (diverging colours, symmetric),
+    velocity, deformation; the tracked shock front (index per sample, -1 = none) is overlaid on the
+    force map, ``markers`` (times [s]) as dashed lines. Units: t [s], force [N] (shown in mN),
+    deformation [m] (shown in µm). ``downward``: index 1 at the top (rows below a hammer)."""
+    tu = np.asarray(t) * 1e6
+    n = force.shape[1]
+    ext = [tu[0], tu[-1], n + 0.5, 0.5] if downward else [tu[0], tu[-1], 0.5, n + 0.5]
+    F = np.asarray(force) * 1e3
     lim = np.abs(F).max() or 1.0
-    ext = [t[0], t[-1], 0.5, n + 0.5]
-    im = axes[0].imshow(F.T, aspect="auto", origin="lower", extent=ext, cmap="RdBu_r", vmin=-lim, vmax=lim, interpolation="nearest")
-    fig.colorbar(im, ax=axes[0], label="net force [mN]")
-    ok = s["front"] >= 0
-    axes[0].plot(t[ok], s["front"][ok] + 1, "k.", ms=0.8)
-    im = axes[1].imshow(s["velocity"].T, aspect="auto", origin="lower", extent=ext, cmap="viridis", interpolation="nearest")
-    fig.colorbar(im, ax=axes[1], label="velocity [m/s]")
-    im = axes[2].imshow(s["deformation"].T * 1e6, aspect="auto", origin="lower", extent=ext, cmap="magma", interpolation="nearest")
-    fig.colorbar(im, ax=axes[2], label="deformation [µm]")
-    for a, name in zip(axes, ("(a) shock propagation", "(b) particle velocity", "(c) particle deformation")):
-        a.set_xlabel("time [µs]")
-        a.set_title(name)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5), sharey=True)
+    maps = [(F, "RdBu_r", -lim, lim), (velocity, "viridis", None, None), (np.asarray(deformation) * 1e6, "magma", None, None)]
+    for ax, (a, cmap, lo, hi), label, name in zip(axes, maps, labels, titles):
+        im = ax.imshow(np.asarray(a).T, aspect="auto", origin="upper" if downward else "lower", extent=ext, cmap=cmap, vmin=lo,
+                       vmax=hi, interpolation="nearest")
+        fig.colorbar(im, ax=ax, label=label)
+        for m in markers:
+            ax.axvline(m * 1e6, color="k" if cmap == "RdBu_r" else "w", ls="--", lw=0.8)
+        ax.set_xlabel("time [µs]")
+        ax.set_title(name)
         if t_max:
-            a.set_xlim(t[0], t_max * 1e6)
-    axes[0].set_ylabel("particle")
+            ax.set_xlim(tu[0], t_max * 1e6)
+    ok = np.asarray(front) >= 0
+    axes[0].plot(tu[ok], np.asarray(front)[ok] + 1, "k.", ms=0.8)
+    axes[0].set_ylabel(ylabel)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def chain_spacetime(path, s, title="", t_max=None):
+    """Space-time maps (time x particle index) of net force, velocity and deformation of a chain;
+    the tracked shock front (largest |net force|) is overlaid on the force map."""
+    spacetime_maps(path, s["t"], s["net_force"], s["velocity"], s["deformation"], s["front"],
+                   ("net force [mN]", "velocity [m/s]", "deformation [µm]"),
+                   ("(a) shock propagation", "(b) particle velocity", "(c) particle deformation"), "particle", title, t_max)
 
 
 def energies(path, e, title=""):

@@ -7,6 +7,8 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
+from . import plots  # noqa: E402
+
 P_COLOURS = ("tab:green", "tab:blue", "tab:orange", "tab:red")
 
 
@@ -119,32 +121,11 @@ def row_spacetime(path, s, summary, title=""):
     """Row-averaged net force (y), velocity (y) and deformation over time and rows (row 1 touches
     the hammer): the incident and reflected shocks; the tracked front and the detected ends of the
     compaction cycles (dashed) are overlaid."""
-    t = s["t"] * 1e6
-    n = s["row_force"].shape[1]
-    ext = [t[0], t[-1], n + 0.5, 0.5]
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5), sharey=True)
-    F = s["row_force"] * 1e3
-    lim = np.abs(F).max() or 1.0
-    maps = [(F, "RdBu_r", -lim, lim, "row mean net force $F_y$ [mN]"),
-            (s["row_velocity"], "viridis", None, None, "row mean velocity $v_y$ [m/s]"),
-            (s["row_deformation"] * 1e6, "magma", None, None, "row mean particle deformation [µm]")]
-    for ax, (a, cmap, lo, hi, label) in zip(axes, maps):
-        im = ax.imshow(a.T, aspect="auto", extent=ext, cmap=cmap, vmin=lo, vmax=hi, interpolation="nearest")
-        fig.colorbar(im, ax=ax, label=label)
-        for c in summary.get("compaction_cycles", []):
-            if c.get("t_top_s") is not None:
-                ax.axvline(c["t_top_s"] * 1e6, color="w" if cmap != "RdBu_r" else "k", ls="--", lw=0.8)
-        ax.set_xlabel("time [µs]")
-    ok = s["row_front"] >= 0
-    axes[0].plot(t[ok], s["row_front"][ok] + 1, "k.", ms=1)
-    axes[0].set_ylabel("row (1 = at the hammer)")
-    axes[0].set_title("(a) shock: incident and reflected")
-    axes[1].set_title("(b) velocity")
-    axes[2].set_title("(c) deformation")
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    markers = [c["t_top_s"] for c in summary.get("compaction_cycles", []) if c.get("t_top_s") is not None]
+    plots.spacetime_maps(path, s["t"], s["row_force"], s["row_velocity"], s["row_deformation"], s["row_front"],
+                         ("row mean net force $F_y$ [mN]", "row mean velocity $v_y$ [m/s]", "row mean particle deformation [µm]"),
+                         ("(a) shock: incident and reflected", "(b) velocity", "(c) deformation"), "row (1 = at the hammer)",
+                         title, downward=True, markers=markers)
 
 
 def cycle_profiles(path, summary, title=""):
