@@ -61,8 +61,9 @@ EOF
     log "downloading YADE ${YADE_VERSION} source (Debian trixie source package)"
     apt-get "${opts[@]}" update -qq >&2
     # Only the .orig tarball is served; the .dsc/.asc/debian.tar.xz requests fail, which is expected.
-    (cd "$dl" && apt-get "${opts[@]}" source --download-only "yade=${YADE_VERSION}-1" >/dev/null 2>&1 || true)
-    [[ -f "$tarball" ]] || { log "ERROR: could not download $tarball"; exit 1; }
+    # Any Debian revision of this upstream version ships the same .orig tarball.
+    (cd "$dl" && apt-get "${opts[@]}" source --download-only yade >/dev/null 2>&1 || true)
+    [[ -f "$tarball" ]] || { log "ERROR: could not download $tarball (trixie's yade source package: $(ls "$dl" | tr '\n' ' '))"; exit 1; }
     if ! echo "$YADE_SHA256  $tarball" | sha256sum -c --status; then
         log "ERROR: SHA-256 mismatch for $tarball (expected $YADE_SHA256)"; rm -f "$tarball"; exit 1
     fi
