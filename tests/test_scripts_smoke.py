@@ -61,3 +61,23 @@ def test_console_has_our_classes_and_package():
            "print('CONSOLE', m.yieldStress, yade_ext.timestep.DEFAULT_FT, law.keepSeparated)\nexit()\n")
     r = subprocess.run([str(ROOT / "bin" / "yade"), "-n"], input=cmd, capture_output=True, text=True, timeout=120)
     assert "CONSOLE 146000000.0 0.01 False" in r.stdout, r.stdout + r.stderr
+
+
+def test_yade_batch_runs_every_row(tmp_path):
+    """bin/yade-batch runs a script once per table row; each row's results land in its own
+    out/<scenario>/<description>/ and the comparison covers both rows."""
+    table = tmp_path / "two.table"
+    table.write_text("description nParticles compactionEnergy\nsmall_a 6 1.0\nsmall_b 6 2.0\n")
+    env = dict(os.environ, YADE_EXT_OUT=str(tmp_path / "out"))
+    # logs in tmp_path ('@' = the row's description); a failing job can leave yade-batch waiting, hence the timeout
+    r = subprocess.run([str(ROOT / "bin" / "yade-batch"), "--job-threads=1", "-j1", "--disable-pynotify", "--log=@.log",
+                        str(table), str(ROOT / "scripts" / "chain_1d.py")],
+                       env=env, capture_output=True, text=True, timeout=180, cwd=tmp_path, stdin=subprocess.DEVNULL)
+    assert r.returncode == 0, r.stdout + r.stderr
+    out = tmp_path / "out" / "chain_1d"
+    a = json.loads((out / "small_a" / "summary.json").read_text())
+    b = json.loads((out / "small_b" / "summary.json").read_text())
+    assert a["compaction_energy_J_per_g"] == 1.0 and b["compaction_energy_J_per_g"] == 2.0
+    assert b["loading_mass_kg"] == pytest.approx(2 * a["loading_mass_kg"], rel=1e-12)  # M = 2 E_c m / v^2
+    rows = (out / "comparison.csv").read_text().splitlines()
+    assert [r.split(",")[0] for r in rows[1:]] == ["small_a", "small_b"]
