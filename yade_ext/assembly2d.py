@@ -42,12 +42,10 @@ P3 the end of loading (the first sample with u <= 0, else the last sample), P2 t
 once the assembly is dense), P1 the first time u falls halfway from u(P0) to u(P2). Stages: S1 =
 [P0, P2] (filling and rearrangement), S2 = [P2, P3] (dense compaction).
 """
-import math
-import time
 
 import numpy as np
 
-from . import analysis, builders, energy, engines, materials, packing2d, recorders, timestep
+from . import analysis, builders, energy, engines, materials, packing2d, recorders, runner, timestep
 
 CASES = ("hex", "random", "nonhomog")
 STOP_CRITERIA = ("release", "time")
@@ -296,17 +294,8 @@ def run(p, vtk_dir=None, chunk=2000):
         vtk = VTKSnapshots(vtk_dir, ids, hammer, h["hammer_half_thickness"], p.vtkInterval)
         O.engines = O.engines[:-1] + vtk.engines + O.engines[-1:]
     es = recorders.EnergySeries()
-    es.sample()
-    t_release, wall0 = None, time.perf_counter()
-    while O.time < p.maxTime:
-        O.run(min(chunk, max(1, int(math.ceil((p.maxTime - O.time) / O.dt)))), True)
-        es.sample()
-        if p.stopCriterion == "release":
-            if t_release is None and _hammer_released(hammer):
-                t_release = O.time
-            if t_release is not None and O.time >= t_release + p.afterRelease:
-                break
-    wall = time.perf_counter() - wall0
+    released = (lambda: _hammer_released(hammer)) if p.stopCriterion == "release" else (lambda: False)
+    t_release, wall = runner.run_until_event(p.maxTime, released, p.afterRelease, chunk, es)
     s = h["series"].arrays()
     n = len(ids)
     col = {"hammer": n, "left": n + 1, "right": n + 2, "bottom": n + 3}
