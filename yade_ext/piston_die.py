@@ -112,10 +112,11 @@ def _check(p):
         raise ValueError(f"nParticles={p.nParticles} must be an integer >= 2")
 
 
-def _element(x_flat, direction, curved_radius, mass, velocity, material, half, mask_flat, mask_curved, label):
+def _element(x_flat, direction, curved_radius, mass, material, half, mask_flat, mask_curved):
     """A loading element as a clump: box member whose flat face is at x_flat facing ``direction``
     (+1: faces +x), sphere member of radius ``curved_radius`` whose pole is the opposite face of
-    the box (the struck/bearing face). Returns (clump id, flat member id, curved member id)."""
+    the box (the struck/bearing face); at rest. Returns (clump id, flat member id, curved member id,
+    x of the curved face's pole)."""
     from yade import O, utils
     box_centre = x_flat - direction * half
     pole = x_flat - direction * 2 * half
@@ -127,7 +128,6 @@ def _element(x_flat, direction, curved_radius, mass, velocity, material, half, m
     c.state.mass = mass
     c.state.inertia = (1, 1, 1)
     c.state.blockedDOFs = builders.ONLY_X
-    c.state.vel = (velocity, 0, 0)
     return clump_id, box_id, sph_id, pole
 
 
@@ -170,7 +170,7 @@ def build(p):
             break
         bit = next_bit
         next_bit *= 2
-        cid, box_id, sph_id, pole = _element(x_face, +1, radii[name], masses[name], 0.0, steel, R, mask_towards_particles, bit, name)
+        cid, box_id, sph_id, pole = _element(x_face, +1, radii[name], masses[name], steel, R, mask_towards_particles, bit)
         elements[name], members[name] = cid, (box_id, sph_id)
         struck_force_member[name] = sph_id
         mask_towards_particles = bit
@@ -181,7 +181,7 @@ def build(p):
     if REAR[p.case]:
         bit = next_bit
         next_bit *= 2
-        cid, box_id, sph_id, pole = _element(x_end + p.elementGap, -1, radii["RA2"], masses["RA2"], 0.0, steel, R, PARTICLE_BIT, bit, "RA2")
+        cid, box_id, sph_id, pole = _element(x_end + p.elementGap, -1, radii["RA2"], masses["RA2"], steel, R, PARTICLE_BIT, bit)
         elements["RA2"], members["RA2"] = cid, (box_id, sph_id)
         die = O.bodies.append(utils.wall((pole + p.elementGap, 0, 0), axis=0, material=steel))
         O.bodies[die].groupMask = bit
@@ -191,17 +191,14 @@ def build(p):
     order = list(upstream) + (["RA2"] if REAR[p.case] else [])
     front = upstream[-1]
     record = ids + [elements[e] for e in order] + [struck_force_member[e] for e in order if e in struck_force_member] + [die]
-    if REAR[p.case]:
-        record.append(members["RA2"][1])
     series = recorders.ParticleSeries(record, p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
     O.engines = engines.standard_engines(extra=[series.engine])
     O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
     O.trackEnergy = True
     return dict(case=p.case, ids=ids, x0=x0, elements=elements, members=members, order=order, front=front, die=die, series=series,
-                rear_members=[members["RA2"][1]] if REAR[p.case] else [],
                 rear_id=members["RA2"][0] if REAR[p.case] else die,
                 record=record, struck=struck_force_member, masses={e: masses[e] for e in order}, particle_mass=m_p,
-                e0=0.5 * M_h * p.hammerVelocity ** 2, x_front0=0.0 - p.elementGap, x_rear0=x_end + p.elementGap)
+                e0=0.5 * M_h * p.hammerVelocity ** 2)
 
 
 def _no_more_front_impacts(h):
@@ -211,7 +208,7 @@ def _no_more_front_impacts(h):
     vs = [O.bodies[h["elements"][e]].state.vel[0] for e in CASES[h["case"]]]
     if any(v > 0 for v in vs) or any(vs[k] > vs[k + 1] for k in range(len(vs) - 1)):
         return False
-    if any(O.forces.f(m, sync=True).norm() > 0 for m in h["struck"].values() if m not in h["rear_members"]):
+    if any(O.forces.f(m, sync=True).norm() > 0 for m in h["struck"].values()):
         return False
     return not _touching_front(h)
 
@@ -401,6 +398,7 @@ def _analyse(p, h, energies, wall, t_free):
     )
     series = dict(t=t, element_x=element_x, element_v=element_v, element_ke=element_ke, front_displacement=front_disp,
                   rear_displacement=rear_disp, SED=SED, SPD=SPD, room_for_separation=SPD - SED, face_force=face_force,
+                  die_force=s["fx"][:, col[h["die"]]],
                   particle_deformation=s["deformation"][:, :n], particle_velocity=s["vx"][:, :n],
                   **{f"interface_force_{e}": f for e, f in interface.items()})
     return series, energies.arrays(), summary
