@@ -23,10 +23,8 @@ FULL = ("hex", "random", "random_friction", "random_adhesion", "random_friction_
 
 
 def run_and_compare(desc):
-    p = regression.reference_runs(NAME)[desc]
-    p.vtkInterval = 0.0  # no ParaView files in tests (run() only writes them when given a directory anyway)
-    h, series, energies, summary = regression.scenarios()[NAME]["module"].run(p)
-    regression.compare_run(NAME, desc, summary, series)
+    # no ParaView files in tests (run() only writes them when given a directory anyway)
+    regression.run_and_compare(NAME, desc, vtkInterval=0.0)
 
 
 @pytest.mark.parametrize("desc", FAST)

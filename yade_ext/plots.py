@@ -5,6 +5,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+
+def save(fig, path):
+    """Lay out, write (PNG, 110 dpi) and close a figure."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def per_particle_lines(ax, rows, key, ylabel, scale=1e6):
+    """One line per row of a per-particle list in the rows' summaries (rows = [(name, summary)])."""
+    for name, summ in rows:
+        d = np.asarray(summ[key]) * scale
+        ax.plot(np.arange(1, len(d) + 1), d, lw=1, label=name)
+    ax.set_xlabel("particle")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+
+
 BRANCH_NAMES = {0: "open", 1: "elastic (2.4)", 2: "plastic (2.5)", 3: "unloading (2.11)"}
 
 
@@ -33,9 +51,7 @@ def force_overlap(path, curves, title="", hy=None):
     zoom.set_ylim(1.5 * fmin - 0.02 * allF.max(), 0.06 * allF.max())
     zoom.set_title("zoom: end of unloading (adhesion)")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def _particle_selection(n, count=10):
@@ -62,9 +78,7 @@ def chain_curves(path, s, title=""):
     axes[0].legend(fontsize=6, ncol=2)
     axes[1].legend(fontsize=7)
     axes[0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def spacetime_maps(path, t, force, velocity, deformation, front, labels, titles, ylabel, title="", t_max=None,
@@ -94,9 +108,7 @@ def spacetime_maps(path, t, force, velocity, deformation, front, labels, titles,
     axes[0].plot(tu[ok], np.asarray(front)[ok] + 1, "k.", ms=0.8)
     axes[0].set_ylabel(ylabel)
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def chain_spacetime(path, s, title="", t_max=None):
@@ -120,9 +132,7 @@ def energies(path, e, title=""):
     ax.set_ylabel("energy [µJ]")
     ax.set_title(title or "energy bookkeeping")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def comparison(path, rows, quantities):
@@ -137,22 +147,13 @@ def comparison(path, rows, quantities):
         a.set_xticks(range(len(rows)))
         a.set_xticklabels(names, rotation=45, ha="right", fontsize=8)
         a.set_ylabel(label)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def deformation_profiles(path, rows):
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    for name, summ in rows:
-        d = np.asarray(summ["final_particle_deformation_m"]) * 1e6
-        ax.plot(np.arange(1, len(d) + 1), d, lw=1, label=name)
-    ax.set_xlabel("particle")
-    ax.set_ylabel("final deformation [µm]")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    per_particle_lines(ax, rows, "final_particle_deformation_m", "final deformation [µm]")
+    save(fig, path)
 
 
 def piston_die_history(path, s, summary, title=""):
@@ -175,24 +176,15 @@ def piston_die_history(path, s, summary, title=""):
     a.legend(fontsize=8)
     b.legend(fontsize=8)
     a.set_title(title, pad=14)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def particle_separation_bars(path, rows):
     """Fig 4.7 style: (a) particle separation per particle for each row, (b) total per row."""
     fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.5))
-    for name, summ in rows:
-        sep = np.asarray(summ["particle_separation_m"]) * 1e6
-        a.plot(np.arange(1, len(sep) + 1), sep, lw=1, label=name)
-    a.set_xlabel("particle")
-    a.set_ylabel("separation from its predecessor [µm]")
-    a.legend(fontsize=7)
+    per_particle_lines(a, rows, "particle_separation_m", "separation from its predecessor [µm]")
     b.bar(range(len(rows)), [r[1]["total_particle_separation_m"] * 1e6 for r in rows])
     b.set_xticks(range(len(rows)))
     b.set_xticklabels([r[0] for r in rows], rotation=45, ha="right", fontsize=8)
     b.set_ylabel("total particle separation [µm]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)

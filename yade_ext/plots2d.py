@@ -78,9 +78,7 @@ def deformation_bars(path, s, title=""):
         ax.set_ylabel(f"P{j} [µm]")
     axes[-1].set_xlabel("particle (ordered by initial height, then x)")
     axes[0].set_title(title or "particle deformation at the points P0..P3")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def wall_forces(path, s, title=""):
@@ -96,9 +94,7 @@ def wall_forces(path, s, title=""):
     ax.set_ylabel("force [N]")
     ax.set_title(title or "forces on the container")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def compact_vs_displacement(path, s, title=""):
@@ -112,9 +108,7 @@ def compact_vs_displacement(path, s, title=""):
     ax.set_ylabel("compact deformation [µm]")
     ax.set_title(title or "compact deformation vs hammer displacement")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def row_spacetime(path, s, summary, title=""):
@@ -144,9 +138,7 @@ def cycle_profiles(path, summary, title=""):
         ax.legend(fontsize=7)
     else:
         ax.text(0.5, 0.5, "no complete cycle detected", transform=ax.transAxes, ha="center")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)
 
 
 def friction_adhesion(path, rows):
@@ -173,6 +165,4 @@ def friction_adhesion(path, rows):
     a.legend(fontsize=7)
     if not runs:
         a.text(0.5, 0.5, "no random-assembly runs yet", transform=a.transAxes, ha="center")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)

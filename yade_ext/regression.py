@@ -108,8 +108,13 @@ def compare_run(name, desc, summary, series, rtol=1e-6):
         assert_allclose(new[k], v, rtol=0, atol=rtol * scale, err_msg=f"{desc}: series {k}")
 
 
-def run_and_compare(name, desc):
-    """Run reference ``desc`` of scenario ``name`` again and compare it with its stored reference."""
+def run_and_compare(name, desc, **overrides):
+    """Run reference ``desc`` of scenario ``name`` again (with parameter ``overrides`` that do not
+    change the physics, e.g. output switches) and compare it with its stored reference."""
     p = reference_runs(name)[desc]
+    for k, v in overrides.items():
+        if not hasattr(p, k):
+            raise ValueError(f"run_and_compare: unknown parameter {k!r} of {name}")
+        setattr(p, k, v)
     h, series, energies, summary = scenarios()[name]["module"].run(p)
     compare_run(name, desc, summary, series)
