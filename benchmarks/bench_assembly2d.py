@@ -1,5 +1,5 @@
 """Benchmark: the whole `hex` run of Paper D (992 Al particles, R = 50 µm, container 32 radii, hammer
-5 m/s, 0.3 J/g; yade_ext.assembly2d.DEFAULTS) with 1 and 2 OpenMP threads, and where the time goes.
+5 m/s, 0.3 J/g; yade_ext.scenarios.assembly2d.DEFAULTS) with 1 and 2 OpenMP threads, and where the time goes.
 Goal: the whole hex run <= 3 min with 2 threads on this 2-core machine.
 
     bin/yade -n -x benchmarks/bench_assembly2d.py [threads='1,2'] [profileSteps=5000]
@@ -22,7 +22,8 @@ from pathlib import Path
 
 import yade_ext
 from yade import O
-from yade_ext import assembly2d, params
+from yade_ext import params
+from yade_ext.scenarios import assembly2d
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
 SCRIPT = ROOT / "benchmarks" / "bench_assembly2d.py"

@@ -7,7 +7,8 @@ import time
 import types
 
 from yade import O
-from yade_ext import chain, params
+from yade_ext import params
+from yade_ext.scenarios import chain
 
 b = params.read_params(dict(repeats=2))
 p = types.SimpleNamespace(**chain.DEFAULTS)

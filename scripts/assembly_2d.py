@@ -1,6 +1,6 @@
 """2D assemblies under a hammer impact (thesis 3.4 and 4.3; Paper D, Figs 3.6, 4.8-4.10).
 
-Cases (yade_ext.assembly2d.DEFAULTS): case='hex' (992 Al particles, R = 50 µm, container 32 radii
+Cases (yade_ext.scenarios.assembly2d.DEFAULTS): case='hex' (992 Al particles, R = 50 µm, container 32 radii
 wide), case='random' (100 particles, random sequential addition from seed), case='nonhomog'
 (992 particles of various sizes, Al and steel); friction=True (mu = 0.1), adhesion=True
 (w = 0.5 J/m^2); hammer at 5 m/s with its mass from compactionEnergy [J/g].
@@ -16,7 +16,8 @@ updates out/assembly_2d/comparison.{csv,png} and friction_adhesion.png (Fig 4.10
 # smoke: widthRadii=8.0 nRows=6 vtkInterval=2e-6
 import numpy as np
 
-from yade_ext import assembly2d, compare, output, params, plots, plots2d
+from yade_ext import compare, output, params, plots, plots2d
+from yade_ext.scenarios import assembly2d
 
 p = params.read_params(assembly2d.DEFAULTS)
 with output.RunDirectory("assembly_2d", p.description) as run:

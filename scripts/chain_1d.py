@@ -3,7 +3,7 @@
 Paper A (defaults): 100 aluminium particles of diameter 100 µm, one loading mass (hammer +
 compaction tool, flat steel face, elastic) hitting particle 1 at 10 m/s, its mass set from the
 compaction energy per gram of powder, a rigid dead end after particle 100. Paper B variants are
-parameters (see yade_ext.chain.DEFAULTS): steel='51-100', steelFraction=0.3, sizes='75e-6@51-100',
+parameters (see yade_ext.scenarios.chain.DEFAULTS): steel='51-100', steelFraction=0.3, sizes='75e-6@51-100',
 voids='25e-6@56,57', adhesion=True, and any combination (Fig 3.2 a-f).
 
     bin/yade -x scripts/chain_1d.py [nParticles=50] [adhesion=True] [compactionEnergy=3.5] ...
@@ -14,7 +14,8 @@ deformations...), series.npz (time series per particle and of the loading elemen
 fig41_curves.png, spacetime.png, energies.png; and updates out/chain_1d/comparison.{csv,png}.
 """
 # smoke: nParticles=10 maxTime=20e-6
-from yade_ext import chain, compare, output, params, plots
+from yade_ext import compare, output, params, plots
+from yade_ext.scenarios import chain
 
 p = params.read_params(chain.DEFAULTS)
 handles, series, energies, summary = chain.run(p)

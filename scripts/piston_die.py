@@ -3,14 +3,15 @@
     bin/yade -x scripts/piston_die.py [case=D] [adhesion=True] [hammerVelocity=3] ...
     bin/yade-batch scripts/tables/piston_die_paper_c.table scripts/piston_die.py
 
-Defaults are the thesis's (yade_ext.piston_die: 100 Al particles of diameter 100 µm, hammer 1300 x
+Defaults are the thesis's (yade_ext.scenarios.piston_die: 100 Al particles of diameter 100 µm, hammer 1300 x
 particle mass, piston 1/2 and relaxation assists 1/4 of it, hammer at 3 m/s, steel elements with a
 curved struck face of radius 18 R). Writes out/piston_die/<description>/: summary.json, series.npz,
 history.png (element velocities, SED/SPD with the points P0...), energies.png; and updates
 out/piston_die/comparison.{csv,png} and particle_separation.png.
 """
 # smoke: nParticles=8 maxTime=30e-6
-from yade_ext import compare, output, params, piston_die, plots
+from yade_ext import compare, output, params, plots
+from yade_ext.scenarios import piston_die
 
 p = params.read_params(piston_die.DEFAULTS)
 handles, series, energies, summary = piston_die.run(p)

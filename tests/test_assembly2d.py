@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import assembly2d, packing2d
+from yade_ext import packing2d
+from yade_ext.scenarios import assembly2d
 
 R = 50e-6
 

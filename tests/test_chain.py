@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import analysis, chain, materials
+from yade_ext import analysis, materials
+from yade_ext.scenarios import chain
 
 AL = materials.ALUMINIUM
 

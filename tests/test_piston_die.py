@@ -4,7 +4,7 @@ import types
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import piston_die
+from yade_ext.scenarios import piston_die
 
 
 def params(**kw):

@@ -24,8 +24,8 @@ __version__ = "0.1.0"
 #: Names of the energies the contact law reports to ``O.energy`` (besides YADE's ``kinetic``).
 ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")
 
-_SUBMODULES = ("analysis", "builders", "chain", "compare", "energy", "engines", "loading_path", "materials", "output", "params",
-               "piston_die", "plots", "recorders", "regression", "runner", "timestep", "assembly2d", "packing2d", "plots2d")
+_SUBMODULES = ("analysis", "builders", "compare", "energy", "engines", "loading_path", "materials", "output", "params",
+               "plots", "recorders", "regression", "runner", "scenarios", "timestep", "packing2d", "plots2d")
 
 
 def __getattr__(name):

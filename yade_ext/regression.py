@@ -53,9 +53,9 @@ def scenarios():
     out = {}
     for modname in SCENARIO_MODULES:
         try:
-            mod = importlib.import_module(f"yade_ext.{modname}")
+            mod = importlib.import_module(f"yade_ext.scenarios.{modname}")
         except ModuleNotFoundError as e:
-            if e.name == f"yade_ext.{modname}":
+            if e.name == f"yade_ext.scenarios.{modname}":
                 continue
             raise
         ref = dict(mod.REFERENCES)

@@ -47,3 +47,11 @@ def critical_time_step(bodies=None, ft=DEFAULT_FT):
     for (r1, s1, c1), (r2, s2, c2) in itertools.combinations_with_replacement(sorted(kinds), 2):
         pairs.append((min(s1, s2), r1 * r2 / (r1 + r2), c1 if s1 <= s2 else c2))
     return critical_time_step_from(masses, pairs, ft)
+
+
+def plastic_wave_transit_time(radius, density, yield_stress, c2=1.43):
+    """Time for a wave at the plastic-chain speed 2R sqrt(k/m) to cross one particle [s]
+    (equal spheres of ``radius``: R0 = R/2, k of eq. 2.7, m = 4/3 pi R^3 density)."""
+    k = plastic_stiffness(yield_stress, radius / 2, c2)
+    m = 4.0 / 3.0 * math.pi * radius ** 3 * density
+    return 1.0 / math.sqrt(k / m)

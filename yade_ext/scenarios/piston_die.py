@@ -52,7 +52,7 @@ at least as fast as the next, their mutual contacts and the front face contact o
 """
 import numpy as np
 
-from . import builders, chain, energy, engines, materials, recorders, runner, timestep
+from .. import builders, energy, engines, materials, recorders, runner, timestep
 
 CASES = {
     "A": ("hammer",),
@@ -228,7 +228,7 @@ def run(p, chunk=2000):
     h = build(p)
     ids = h["ids"]
     al = materials.ALUMINIUM
-    t_transit = len(ids) * chain.transit_time(p.radius, al["density"], al["yieldStress"])
+    t_transit = len(ids) * timestep.plastic_wave_transit_time(p.radius, al["density"], al["yieldStress"])
     energies = recorders.EnergySeries()
     t_free, wall = runner.run_until_event(p.maxTime, lambda: _no_more_front_impacts(h), p.afterReleaseTransits * t_transit, chunk,
                                           energies)

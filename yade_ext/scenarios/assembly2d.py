@@ -45,7 +45,7 @@ once the assembly is dense), P1 the first time u falls halfway from u(P0) to u(P
 
 import numpy as np
 
-from . import analysis, builders, energy, engines, materials, packing2d, recorders, runner, timestep
+from .. import analysis, builders, energy, engines, materials, packing2d, recorders, runner, timestep
 
 CASES = ("hex", "random", "nonhomog")
 STOP_CRITERIA = ("release", "time")

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from . import analysis, builders, energy, engines, materials, recorders, runner, timestep
+from .. import analysis, builders, energy, engines, materials, recorders, runner, timestep
 
 DEFAULTS = dict(
     nParticles=100,          # number of particles (Paper A: 100)
@@ -76,13 +76,6 @@ def particle_layout(p):
     return radii, kind, gaps
 
 
-def transit_time(radius, density, yield_stress):
-    """Time for a wave at the plastic-chain speed 2R sqrt(k/m) to cross one particle [s]."""
-    k = timestep.plastic_stiffness(yield_stress, radius / 2)
-    m = builders.sphere_mass(radius, density)
-    return 1.0 / math.sqrt(k / m)
-
-
 def build(p):
     """Build the scene in O; returns a dict of handles."""
     from yade import O
@@ -131,7 +124,7 @@ def run(p, chunk=2000):
     h = build(p)
     ids, tool = h["ids"], h["tool"]
     al = materials.ALUMINIUM
-    t_transit = len(ids) * transit_time(min(h["radii"]), al["density"], al["yieldStress"])
+    t_transit = len(ids) * timestep.plastic_wave_transit_time(min(h["radii"]), al["density"], al["yieldStress"])
     energies = recorders.EnergySeries()
     released = (lambda: _tool_released(tool, ids[0])) if p.stopCriterion == "release" else (lambda: False)
     t_release, wall = runner.run_until_event(p.maxTime, released, p.afterReleaseTransits * t_transit, chunk, energies)
