@@ -2,8 +2,10 @@
 *  yade_ext — elasto-plastic adhesive contact law (see the .hpp)        *
 *************************************************************************/
 #include "ElastoPlasticAdhesive.hpp"
+#include <core/InteractionLoop.hpp>
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
+#include <core/Cell.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <atomic>
 #include <sstream>
@@ -20,6 +22,7 @@ CREATE_LOGGER(ElastoPlasticAdhesiveFaultCheck);
 namespace {
 	std::mutex        faultMutex;
 	std::string       faultMessage;
+	std::string       raisedMessage; // last fault thrown by the engine, for runner.run_steps
 	std::atomic<bool> faultPending { false };
 
 	std::string materialName(const Material& m)
@@ -57,7 +60,28 @@ namespace {
 			o << "workOfAdhesion=" << m.workOfAdhesion << " J/m^2 (w) must be >= 0 and finite";
 		else if (!(m.c2 > 0) || !std::isfinite(m.c2))
 			o << "c2=" << m.c2 << " (plastic constraint factor c^2) must be > 0 and finite";
+		else if (m.frictionModel != "spring" && m.frictionModel != "sliding")
+			o << "frictionModel='" << m.frictionModel << "' must be 'spring' or 'sliding'";
 		return o.str();
+	}
+
+	int frictionModelCode(const ElastoPlasticAdhesiveMat& m) { return m.frictionModel == "sliding" ? 1 : 0; }
+
+	// Upper bound of 1/m_eff of a body for a tangential impulse at a contact point a distance r from
+	// its centre: 1/m if it can translate, + r^2/I_min if it can rotate; 0 if it does not move.
+	Real inverseTangentialMass(const Body& b, const Vector3r& contactPoint, Scene* scene)
+	{
+		const Body* mover = &b;
+		if (b.isClumpMember()) mover = Body::byId(b.clumpId, scene).get();
+		if (!mover || !mover->isDynamic()) return 0;
+		const State& s   = *mover->state;
+		Real         inv = 0;
+		if ((s.blockedDOFs & State::DOF_XYZ) != State::DOF_XYZ && s.mass > 0) inv += 1 / s.mass;
+		if ((s.blockedDOFs & State::DOF_RXRYRZ) != State::DOF_RXRYRZ) {
+			const Real Imin = s.inertia.minCoeff();
+			if (Imin > 0) inv += (contactPoint - s.pos).squaredNorm() / Imin;
+		}
+		return inv;
 	}
 
 	Real bodyRadius(const shared_ptr<Body>& b)
@@ -81,7 +105,8 @@ namespace {
 	        Real                       w1,
 	        Real                       w2,
 	        Real                       c2of1,
-	        Real                       c2of2)
+	        Real                       c2of2,
+	        int                        frictionModel)
 	{
 		const Real R1 = bodyRadius(Body::byId(I.getId1(), scene));
 		const Real R2 = bodyRadius(Body::byId(I.getId2(), scene));
@@ -103,6 +128,7 @@ namespace {
 		phys.workOfAdhesion         = epa::mixedAdhesionWork(w1, w2);
 		phys.tangensOfFrictionAngle = epa::mixedFriction(math::tan(m1.frictionAngle), math::tan(m2.frictionAngle));
 		phys.yieldOverlap           = phys.constants().yieldOverlap;
+		phys.frictionModel          = frictionModel;
 		phys.kn                     = 0;
 		phys.ks                     = 0;
 	}
@@ -145,16 +171,7 @@ void ElastoPlasticAdhesivePhys::resumeFrom(const ElastoPlasticAdhesivePhys& old)
 	plasticDissipation  = old.plasticDissipation;
 	adhesionWork        = old.adhesionWork;
 	frictionDissipation = old.frictionDissipation;
-	prevOverlap         = old.prevOverlap;
-	prevAdhesionForce   = old.prevAdhesionForce;
-}
-
-boost::python::list Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::separatedHistory() const
-{
-	boost::python::list out;
-	for (const auto& p : separatedContacts)
-		out.append(p);
-	return out;
+	// prevOverlap / prevAdhesionForce are not history: a new contact starts at h = 0, Fad = 0.
 }
 
 // ------------------------------------------------------------------ Ip2 (ours, ours)
@@ -168,7 +185,16 @@ void Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesive
 	const auto* b = static_cast<const ElastoPlasticAdhesiveMat*>(m2.get());
 	// parameters may have been changed after construction (young, poisson... have no postLoad hook)
 	if (reportInvalid(*phys, *I, *a, checkOwnMat(*a)) || reportInvalid(*phys, *I, *b, checkOwnMat(*b))) return;
-	setPairConstants(*phys, *I, scene, *a, *b, a->yieldStress, b->yieldStress, a->workOfAdhesion, b->workOfAdhesion, a->c2, b->c2);
+	if (a->frictionModel != b->frictionModel
+	    && reportInvalid(
+	            *phys,
+	            *I,
+	            *b,
+	            "frictionModel='" + b->frictionModel + "' differs from '" + a->frictionModel + "' of " + materialName(*a)
+	                    + ": both materials of a contact must use the same friction model"))
+		return;
+	setPairConstants(
+	        *phys, *I, scene, *a, *b, a->yieldStress, b->yieldStress, a->workOfAdhesion, b->workOfAdhesion, a->c2, b->c2, frictionModelCode(*a));
 }
 
 // ------------------------------------------------------------------ Ip2 (FrictMat, ours), either order
@@ -199,47 +225,152 @@ void Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys::go(
 	        own1 ? own1->workOfAdhesion : 0,
 	        own2 ? own2->workOfAdhesion : 0,
 	        own1 ? own1->c2 : 1.43,
-	        own2 ? own2->c2 : 1.43);
+	        own2 ? own2->c2 : 1.43,
+	        frictionModelCode(own1 ? *own1 : *own2));
 }
 
-// ------------------------------------------------------------------ Law2: history across separation
+// ------------------------------------------------------------------ Law2: history lifecycle
+bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::isCurrent(const ElastoPlasticAdhesivePhys& p) const
+{
+	const auto& bodies = *scene->bodies;
+	auto        same   = [&](int id, const boost::weak_ptr<Body>& ref) {
+                if (id < 0 || id >= static_cast<int>(bodies.size())) return false;
+                const shared_ptr<Body>& b = bodies[id];
+                return b && ref.lock() == b;
+	};
+	return same(p.id1, p.body1) && same(p.id2, p.body2);
+}
+
 void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::rebuildHistoryIndex()
 {
+	// After O.load the entries are not bound to bodies yet: the saved scene was purged before saving
+	// (preSave), so they belong to the bodies that now have their ids.
+	const auto& bodies = *scene->bodies;
+	auto        bind   = [&](int id, boost::weak_ptr<Body>& ref) {
+                if (ref.expired() && id >= 0 && id < static_cast<int>(bodies.size())) ref = bodies[id];
+	};
 	historyIndex.clear();
-	for (size_t i = 0; i < separatedContacts.size(); ++i)
-		historyIndex[key(separatedContacts[i]->id1, separatedContacts[i]->id2)] = i;
+	std::vector<shared_ptr<ElastoPlasticAdhesivePhys>> kept;
+	kept.reserve(contactHistory.size());
+	for (const auto& p : contactHistory) {
+		if (!p) continue;
+		if (!p->registeredBy) {
+			bind(p->id1, p->body1);
+			bind(p->id2, p->body2);
+		}
+		if (!isCurrent(*p) || historyIndex.count(key(p->id1, p->id2))) continue;
+		historyIndex[key(p->id1, p->id2)] = kept.size();
+		kept.push_back(p);
+	}
+	contactHistory.swap(kept);
 	historyIndexBuilt = true;
 }
 
-void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::storeHistory(const shared_ptr<ElastoPlasticAdhesivePhys>& phys)
+int Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::purgeHistory()
 {
+	scene = Omega::instance().getScene().get(); // called from Python or between steps: the current scene
+	const std::lock_guard<std::mutex> lock(historyMutex);
+	const size_t                      before = contactHistory.size();
+	rebuildHistoryIndex(); // drops the entries of erased or replaced bodies
+	return static_cast<int>(before - contactHistory.size());
+}
+
+std::vector<shared_ptr<ElastoPlasticAdhesivePhys>> Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::separatedContacts()
+{
+	purgeHistory();
+	std::vector<shared_ptr<ElastoPlasticAdhesivePhys>> out;
+	for (const auto& p : contactHistory)
+		if (p->separated) out.push_back(p);
+	return out;
+}
+
+int Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::countSeparated() { return static_cast<int>(separatedContacts().size()); }
+
+boost::python::list Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::separatedHistory()
+{
+	boost::python::list out;
+	for (const auto& p : separatedContacts())
+		out.append(p);
+	return out;
+}
+
+void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::adoptHistory(
+        const shared_ptr<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive>& other)
+{
+	if (!other || other.get() == this) return;
+	scene = Omega::instance().getScene().get(); // called from Python or between steps: the current scene
+	other->purgeHistory();
 	const std::lock_guard<std::mutex> lock(historyMutex);
 	if (!historyIndexBuilt) rebuildHistoryIndex();
-	const long long k  = key(phys->id1, phys->id2);
-	const auto      it = historyIndex.find(k);
-	if (it != historyIndex.end()) separatedContacts[it->second] = phys;
-	else {
-		historyIndex[k] = separatedContacts.size();
-		separatedContacts.push_back(phys);
+	for (const auto& p : other->contactHistory) {
+		const long long k = key(p->id1, p->id2);
+		if (historyIndex.count(k)) continue; // ours is newer
+		historyIndex[k] = contactHistory.size();
+		contactHistory.push_back(p);
+		p->registeredBy = this;
 	}
 }
 
-void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::resumeHistory(ElastoPlasticAdhesivePhys& phys)
+// Called once per interaction and law instance (not per step): a new contact resumes the history of
+// its pair if the two bodies are the same objects; a live contact that another instance started
+// (O.engines replaced, or after O.load) is taken into this law's history as it is.
+void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::registerContact(
+        ElastoPlasticAdhesivePhys& phys, const shared_ptr<IPhys>& ip, const Interaction& I)
 {
 	const std::lock_guard<std::mutex> lock(historyMutex);
-	if (separatedContacts.empty()) return;
 	if (!historyIndexBuilt) rebuildHistoryIndex();
-	const auto it = historyIndex.find(key(phys.id1, phys.id2));
-	if (it == historyIndex.end()) return;
-	const size_t i = it->second;
-	phys.resumeFrom(*separatedContacts[i]);
-	// O(1) removal: move the last entry into the hole
-	historyIndex.erase(it);
-	if (i + 1 != separatedContacts.size()) {
-		separatedContacts[i]                                                          = separatedContacts.back();
-		historyIndex[key(separatedContacts[i]->id1, separatedContacts[i]->id2)] = i;
+	const auto self = boost::static_pointer_cast<ElastoPlasticAdhesivePhys>(ip);
+	phys.body1      = Body::byId(phys.id1, scene);
+	phys.body2      = Body::byId(phys.id2, scene);
+	const long long k  = key(phys.id1, phys.id2);
+	const auto      it = historyIndex.find(k);
+	if (!phys.started) {
+		phys.started = true;
+		if (it != historyIndex.end()) {
+			const auto& old = contactHistory[it->second];
+			if (old.get() != &phys && isCurrent(*old)) phys.resumeFrom(*old);
+		}
+		// A new geometric contact starts at h = 0 with a = 0, hence Fad = 0: the first step's
+		// trapezoidal adhesion work starts from there, whatever the gap was when they separated.
+		phys.prevOverlap       = 0;
+		phys.prevAdhesionForce = 0;
+	} else if (it == historyIndex.end() && !warnedUnknownContact && !contactHistory.empty()) {
+		warnedUnknownContact = true;
+		LOG_WARN("Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive: contact " << I.getId1() << "-" << I.getId2()
+		                                                                                 << " was started by another instance of the law (O.engines replaced?); "
+		                                                                                    "the histories of separated contacts kept by that instance are not "
+		                                                                                    "known to this one: use newLaw.adoptHistory(oldLaw) "
+		                                                                                    "(yade_ext.engines.replace_engines does it)");
 	}
-	separatedContacts.pop_back();
+	phys.separated    = false;
+	phys.registeredBy = this;
+	if (it != historyIndex.end()) contactHistory[it->second] = self;
+	else {
+		historyIndex[k] = contactHistory.size();
+		contactHistory.push_back(self);
+	}
+}
+
+void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyIds()
+{
+	const long iter = scene->iter;
+	if (energyIdsIter.load(std::memory_order_acquire) == iter) return;
+	const std::lock_guard<std::mutex> lock(energyMutex);
+	if (energyIdsIter.load(std::memory_order_relaxed) == iter) return;
+	EnergyTracker& e      = *scene->energy;
+	auto           lookup = [&](const char* name, int& ix, bool reset) {
+                const auto f = e.names.find(name);
+                if (f != e.names.end()) ix = f->second; // also after O.energy.clear(): never a stale slot
+                else {
+                        ix = -1;
+                        e.findId(name, ix, reset);
+                }
+	};
+	lookup("elasticStored", elasticIx, true);
+	lookup("plasticDissipation", plasticIx, false);
+	lookup("adhesionWork", adhesionIx, false);
+	lookup("frictionDissipation", frictionIx, false);
+	energyIdsIter.store(iter, std::memory_order_release);
 }
 
 // ------------------------------------------------------------------ Law2: the law
@@ -252,12 +383,10 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
 		return true;
 	}
+	if (phys->registeredBy != this) registerContact(*phys, ip, *I);
+	const bool track = scene->trackEnergy;
+	if (track) ensureEnergyIds();
 	const Real h = geom->penetrationDepth;
-	if (!phys->started) {
-		phys->started     = true;
-		phys->prevOverlap = 0; // geometric contact starts at h = 0, where Fad = 0
-		resumeHistory(*phys);
-	}
 	if (!std::isfinite(h)) {
 		std::ostringstream o;
 		o << "ElastoPlasticAdhesive: non-finite overlap h=" << h << " between bodies " << id1 << " and " << id2 << " at iteration " << scene->iter;
@@ -267,26 +396,44 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	}
 	const auto& k = phys->constants();
 
-	// Adhesion work, trapezoidal in h: -int Fad dh (the other energies are closed forms).
+	// Adhesion work, trapezoidal in h: -int Fad dh (the normal energies are closed forms).
 	auto adhesionIncrement = [&](Real FadNow) { return -Real(0.5) * (phys->prevAdhesionForce + FadNow) * (h - phys->prevOverlap); };
+
+	// Tangential bookkeeping, exact for the leapfrog scheme: over a step the bodies do the work
+	// -1/2 (Ft(n-1) + Ft(n)) . du on the contact (du = x(n) - x(n-1) of the contact points; this pairs
+	// with the kinetic energy 1/2 m v(n-1/2).v(n+1/2) of yade_ext.energy.total_on_step); what is not
+	// stored as |Ft|^2 / 2ks is dissipated: slip, and the release of the spring when ks = 8 G* a changes.
+	const Vector3r du       = contactPointShear(*geom, *I);
+	const Real     ksBefore = phys->ks;
+	const Real     FtNorm   = phys->shearForce.norm();
+	const Real     eTangentialBefore = (phys->frictionModel == 0 && ksBefore > 0) ? Real(0.5) * FtNorm * FtNorm / ksBefore : Real(0);
+	Vector3r&      Ft                = geom->rotate(phys->shearForce);
+	if (FtNorm > 0) Ft *= FtNorm / Ft.norm(); // YADE's rotation is linearised: keep |Ft| (a rotation stores no energy)
+	const Vector3r FtBefore = Ft;
 
 	if (h < 0 && !keepSeparated) {
 		// Bodies apart: no force (a = 0). Keep the history for a later re-contact and delete the interaction.
-		const Real dAdh = adhesionIncrement(0);
+		const Real dAdh     = adhesionIncrement(0);
+		const Real dFriction = -Real(0.5) * FtBefore.dot(du) + eTangentialBefore; // the spring's energy is released
 		phys->adhesionWork += dAdh;
-		if (scene->trackEnergy && dAdh != 0) scene->energy->add(dAdh, "adhesionWork", adhesionIx, false);
-		phys->prevOverlap = h;
+		phys->frictionDissipation += dFriction;
+		if (track) {
+			if (dAdh != 0) scene->energy->add(dAdh, "adhesionWork", adhesionIx, false);
+			if (dFriction != 0) scene->energy->add(dFriction, "frictionDissipation", frictionIx, false);
+		}
+		phys->prevOverlap       = h;
 		phys->prevAdhesionForce = 0;
-		phys->overlap = h;
+		phys->overlap           = h;
 		phys->contactRadius = phys->adhesionForce = phys->normalForceNoAdhesion = phys->elasticEnergy = 0;
 		phys->branch                                                               = int(epa::Branch::Open);
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
-		storeHistory(boost::static_pointer_cast<ElastoPlasticAdhesivePhys>(ip));
+		phys->ks = phys->kn = 0;
+		phys->separated     = true; // the interaction is deleted; the law keeps this phys in contactHistory
 		return false;
 	}
 
 	// ---- normal force (2.4)-(2.11)
-	epa::NormalHistory<Real> hist = phys->history();
+	epa::NormalHistory<Real> hist     = phys->history();
 	const Real               h0Before = hist.h0;
 	const auto               r        = epa::normalResponse(k, hist, h);
 	if (!std::isfinite(r.force)) {
@@ -301,10 +448,10 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	phys->maxOverlap = hist.h0;
 	Real dPlastic    = 0;
 	if (hist.yielded && hist.h0 != h0Before) { // h0 grew: update a0, h_res and the plastic dissipation
-		phys->maxContactRadius = epa::plasticContactRadius(k, hist.h0);
-		phys->residualOverlap  = epa::residualOverlap(k, hist.h0);
-		const Real dissip      = epa::plasticDissipation(k, hist);
-		dPlastic               = dissip - phys->plasticDissipation;
+		phys->maxContactRadius   = epa::plasticContactRadius(k, hist.h0);
+		phys->residualOverlap    = epa::residualOverlap(k, hist.h0);
+		const Real dissip        = epa::plasticDissipation(k, hist);
+		dPlastic                 = dissip - phys->plasticDissipation;
 		phys->plasticDissipation = dissip;
 	}
 	phys->overlap               = h;
@@ -325,26 +472,47 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	phys->prevOverlap       = h;
 	phys->prevAdhesionForce = r.adhesion;
 
-	// ---- tangential force: incremental Mindlin spring, capped by mu Fcrit (2.12)
-	Vector3r& Ft = geom->rotate(phys->shearForce);
-	phys->ks     = epa::tangentialStiffness(k, r.radius);
-	Ft -= phys->ks * geom->shearIncrement();
-	const Real FtMax = epa::frictionLimit(k, r);
-	Real       dSlip = 0;
-	const Real Ft2   = Ft.squaredNorm();
-	if (Ft2 > FtMax * FtMax) {
-		const Vector3r trial = Ft;
-		Ft *= FtMax / math::sqrt(Ft2);
-		if (phys->ks > 0) dSlip = (trial - Ft).dot(Ft) / phys->ks; // slip displacement x force
-		phys->frictionDissipation += dSlip;
+	// ---- tangential force (2.12), limit mu Fcrit
+	const Real FtMax      = epa::frictionLimit(k, r);
+	Real       eTangential = 0;
+	if (phys->frictionModel == 0) {
+		// Incremental Mindlin spring ks = 8 G* a. When the contact shrinks the stored force is scaled by
+		// a_new / a_old (LAMMPS' mindlin_rescale): the traction of the annulus that left the contact is
+		// released. The spring's energy change from a changing ks is booked below with the slip.
+		phys->ks = epa::tangentialStiffness(k, r.radius);
+		if (phys->ks < ksBefore) Ft *= (ksBefore > 0 ? phys->ks / ksBefore : Real(0));
+		Ft -= phys->ks * du;
+		const Real Ft2 = Ft.squaredNorm();
+		if (Ft2 > FtMax * FtMax) Ft *= FtMax / math::sqrt(Ft2);
+		if (phys->ks > 0) eTangential = Real(0.5) * Ft.squaredNorm() / phys->ks;
+		else Ft = Vector3r::Zero();
+	} else {
+		// Sliding friction as the thesis writes it: -mu Fcrit along the slip velocity v_t = du/dt, no
+		// spring. At small slip speed the magnitude is capped by beta m_eff |v_t| / dt, the force that
+		// removes the fraction beta of the relative tangential velocity in one step (no chatter, no sign
+		// flip at rest); it only acts where Coulomb sliding would stop the slip within 1/beta steps.
+		phys->ks        = 0;
+		const Real slip = du.norm();
+		if (slip > 0) {
+			const Body& b1     = *Body::byId(id1, scene);
+			const Body& b2     = *Body::byId(id2, scene);
+			const Real  invM   = inverseTangentialMass(b1, geom->contactPoint, scene) + inverseTangentialMass(b2, geom->contactPoint, scene);
+			const Real  dt     = scene->dt;
+			const Real  stopCap = invM > 0 ? slidingStopFraction * slip / (invM * dt * dt) : std::numeric_limits<Real>::infinity();
+			Ft                  = -(std::min(FtMax, stopCap) / slip) * du;
+		} else
+			Ft = Vector3r::Zero();
 	}
+	// exact: work done on the contact minus the change of the stored tangential energy
+	const Real dFriction = -Real(0.5) * (FtBefore + Ft).dot(du) - (eTangential - eTangentialBefore);
+	phys->frictionDissipation += dFriction;
 
-	if (scene->trackEnergy) {
-		phys->elasticEnergy = epa::elasticEnergy(k, hist, h) + (phys->ks > 0 ? Real(0.5) * Ft.squaredNorm() / phys->ks : Real(0));
+	if (track) {
+		phys->elasticEnergy = epa::elasticEnergy(k, hist, h) + eTangential;
 		scene->energy->add(phys->elasticEnergy, "elasticStored", elasticIx, /*reset every step*/ true);
 		if (dPlastic != 0) scene->energy->add(dPlastic, "plasticDissipation", plasticIx, false);
 		if (dAdh != 0) scene->energy->add(dAdh, "adhesionWork", adhesionIx, false);
-		if (dSlip != 0) scene->energy->add(dSlip, "frictionDissipation", frictionIx, false);
+		if (dFriction != 0) scene->energy->add(dFriction, "frictionDissipation", frictionIx, false);
 	}
 
 	// ---- apply at the contact point (torques matter for 3D runs with rotations)
@@ -353,6 +521,24 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
 	applyForceAtContactPoint(-phys->normalForce - Ft, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
 	return true;
+}
+
+// The tangential displacement of the contact points over the step, (v2 + w2 x c2) - (v1 + w1 x c1)
+// projected on the contact plane, times dt, with c the lever arms to the contact point: the
+// displacement at which the force applied there does work. YADE's ScGeom::shearIncrement with
+// avoidGranularRatcheting multiplies the translational part by (R1+R2)/(R1+R2-h) (about 1 % at the
+// overlaps of compaction), which no equation of motion contains: the energy audit could not close.
+Vector3r Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::contactPointShear(const ScGeom& geom, const Interaction& I) const
+{
+	const State&   s1       = *Body::byId(I.getId1(), scene)->state;
+	const State&   s2       = *Body::byId(I.getId2(), scene)->state;
+	const Vector3r shift2   = scene->isPeriodic ? scene->cell->intrShiftPos(I.cellDist) : Vector3r::Zero();
+	const Vector3r shiftVel = scene->isPeriodic ? scene->cell->intrShiftVel(I.cellDist) : Vector3r::Zero();
+	const Vector3r c1       = geom.contactPoint - s1.pos;
+	const Vector3r c2       = geom.contactPoint - (s2.pos + shift2);
+	Vector3r       v        = (s2.vel + s2.angVel.cross(c2)) - (s1.vel + s1.angVel.cross(c1)) + shiftVel;
+	v -= geom.normal.dot(v) * geom.normal;
+	return v * scene->dt;
 }
 
 // ------------------------------------------------------------------ fault check engine
@@ -380,9 +566,33 @@ std::string ElastoPlasticAdhesiveFaultCheck::take()
 	return m;
 }
 
+std::string ElastoPlasticAdhesiveFaultCheck::takeRaised()
+{
+	const std::lock_guard<std::mutex> lock(faultMutex);
+	std::string                       m;
+	m.swap(raisedMessage);
+	return m;
+}
+
 void ElastoPlasticAdhesiveFaultCheck::action()
 {
-	if (faultPending) throw std::runtime_error(take());
+	if (faultPending) {
+		std::string m = take();
+		{
+			const std::lock_guard<std::mutex> lock(faultMutex);
+			raisedMessage = m;
+		}
+		throw std::runtime_error(m);
+	}
+	// A serial point after the interaction loop: purge the histories of erased bodies now and then.
+	for (const auto& e : scene->engines) {
+		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
+		if (!loop) continue;
+		for (const auto& f : loop->lawDispatcher->functors) {
+			auto* law = dynamic_cast<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive*>(f.get());
+			if (law && law->historyPurgeInterval > 0 && scene->iter % law->historyPurgeInterval == 0) law->purgeHistory();
+		}
+	}
 }
 
 } // namespace yade

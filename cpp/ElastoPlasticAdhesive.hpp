@@ -11,11 +11,14 @@
 #pragma once
 
 #include "ElastoPlasticAdhesiveFormulas.hpp"
+#include <core/Body.hpp>
 #include <core/Dispatching.hpp>
+#include <boost/weak_ptr.hpp>
 #include <core/GlobalEngine.hpp>
 #include <pkg/common/ElastMat.hpp>
 #include <pkg/dem/FrictPhys.hpp>
 #include <pkg/dem/ScGeom.hpp>
+#include <atomic>
 #include <mutex>
 #include <unordered_map>
 
@@ -34,6 +37,7 @@ public:
 		((Real,yieldStress,146e6,Attr::triggerPostLoad,"Yield stress $\\sigma$ [Pa] (thesis 2.3; aluminium 146 MPa). The contact yields at $\\sigma_y=\\min(\\sigma_p,\\sigma_q)$. Must be > 0."))
 		((Real,workOfAdhesion,0,Attr::triggerPostLoad,"Work of adhesion $w$ [J/m²] (thesis 2.11; 0.5 J/m² in the thesis, 0 = no adhesion). Mixed as $\\sqrt{w_1 w_2}$. Must be ≥ 0."))
 		((Real,c2,1.43,Attr::triggerPostLoad,"Plastic constraint factor $c^2$ [-] of (2.5), (2.6); 1.43 for an ideally plastic material. Pairs use the value of the material with the smaller yield stress. Must be > 0."))
+		((std::string,frictionModel,"spring",Attr::triggerPostLoad,"Tangential model: ``'spring'`` (incremental Mindlin spring $k_s=8G^*a$ capped by $\\mu F_{crit}$, contact-law.md) or ``'sliding'`` (the thesis's eq. 2.12 as written: $F_t=-\\mu F_{crit}\\hat t$ opposing the relative tangential velocity, no sticking; regularised at small slip speed, see :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive.slidingStopFraction`). Two materials in contact must use the same model; a :yref:`FrictMat` partner takes ours."))
 		,
 		createIndex();
 	);
@@ -81,6 +85,8 @@ public:
 		((bool,valid,true,Attr::readonly,"False if the Ip2 found an invalid parameter; the law then applies no force and the run stops with the error."))
 		((int,id1,-1,Attr::readonly,"Id of body 1 (smaller id) of the pair, key of the history kept across separation."))
 		((int,id2,-1,Attr::readonly,"Id of body 2 (larger id) of the pair."))
+		((int,frictionModel,0,Attr::readonly,"Tangential model of the pair: 0 = spring, 1 = sliding (see :yref:`ElastoPlasticAdhesiveMat.frictionModel`)."))
+		((bool,separated,false,Attr::readonly,"True while the bodies are apart and the law keeps this history for a re-contact (the interaction was deleted)."))
 		,
 		createIndex();
 		,
@@ -89,6 +95,11 @@ public:
 	// clang-format on
 	Real getMu() const { return tangensOfFrictionAngle; }
 	REGISTER_CLASS_INDEX(ElastoPlasticAdhesivePhys, FrictPhys);
+
+	// Not serialized: which law instance has registered this contact in its history, and the
+	// bodies the history belongs to (a history dies with either body: ids can be reused).
+	const void*        registeredBy = nullptr;
+	boost::weak_ptr<Body> body1, body2;
 
 private:
 	mutable epa::PairConstants<Real> cachedConstants;
@@ -119,35 +130,68 @@ public:
 };
 REGISTER_SERIALIZABLE(Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys);
 
-/*! The contact law on ScGeom (sphere-sphere, wall/box/facet-sphere). */
+/*! The contact law on ScGeom (sphere-sphere, wall/box/facet-sphere).
+
+    History lifecycle (contact-law.md, 'History across separation'): the law registers every contact
+    it has processed in ``contactHistory`` (live and separated ones), keyed by the pair of body ids and
+    bound to the two Body objects. A new interaction of a pair resumes the registered history if both
+    bodies are still the same objects; a history dies with either body (erase, O.bodies.clear(), ids
+    reused) and is purged. It survives separation (interaction deleted by the law), O.interactions.erase
+    or clear (the registered history is resumed at re-contact) and O.save/O.load (saved with the law).
+    A new law instance (O.engines replaced) starts empty: ``adoptHistory(oldLaw)`` takes it over
+    (yade_ext.engines.replace_engines does it). */
 class Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive : public LawFunctor {
-	std::mutex                                              historyMutex;
-	std::unordered_map<long long, size_t>                   historyIndex; // (id1,id2) -> position in separatedContacts
-	bool                                                    historyIndexBuilt = false;
+	std::mutex                            historyMutex;
+	std::unordered_map<long long, size_t> historyIndex; // (id1,id2) -> position in contactHistory
+	bool                                  historyIndexBuilt = false;
+	bool                                  warnedUnknownContact = false;
 	static long long key(int a, int b) { return (static_cast<long long>(a) << 32) | static_cast<unsigned int>(b); }
-	void             rebuildHistoryIndex();
-	void             storeHistory(const shared_ptr<ElastoPlasticAdhesivePhys>& phys);
-	void             resumeHistory(ElastoPlasticAdhesivePhys& phys);
+	void             rebuildHistoryIndex(); // under historyMutex
+	bool             isCurrent(const ElastoPlasticAdhesivePhys& p) const; // both bodies still the same objects
+	void             registerContact(ElastoPlasticAdhesivePhys& phys, const shared_ptr<IPhys>& ip, const Interaction& I);
+	// Energy tracker slots are looked up once per step, by the first thread, outside YADE's
+	// findId (not safe inside the OpenMP loop: it reads its name map outside its critical section).
+	std::mutex        energyMutex;
+	std::atomic<long> energyIdsIter { -1 };
+	void              ensureEnergyIds();
+	Vector3r          contactPointShear(const ScGeom& geom, const Interaction& I) const;
 
 public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	void postLoad(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive&) { historyIndexBuilt = false; }
-	int                countSeparated() const { return static_cast<int>(separatedContacts.size()); }
-	boost::python::list separatedHistory() const;
+	void preSave(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive&) { purgeHistory(); }
+	//! Drop the histories of pairs of which a body no longer exists (or was replaced). Returns how many.
+	int                 purgeHistory();
+	int                 countSeparated();
+	boost::python::list separatedHistory();
+	//! Take over the contact history of another instance (e.g. the law of the engines being replaced).
+	void                adoptHistory(const shared_ptr<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive>& other);
+	//! The separated contacts, current ones only (for recorders), after a purge.
+	std::vector<shared_ptr<ElastoPlasticAdhesivePhys>> separatedContacts();
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive,LawFunctor,"Elasto-plastic adhesive contact law of Shoaib (2011), chapter 2, as resolved by contact-law.md. Normal: Hertz (2.4) while $h\\le h_y$, then plastic (2.5) with history $h_0$; elastic unloading/reloading below $h_0$ (2.8–2.11); adhesion $-2\\sqrt{2\\pi wE^*}a^{3/2}$ on every branch. Tangential: incremental spring $k_s=8G^*a$ rotated with the contact, capped by $\\mu F_{crit}$. When the bodies separate ($h<0$) the interaction is deleted and its history kept in the law (see ``separatedHistory()``), resumed at re-contact (thesis 3.4) and saved with the scene. With :yref:`O.trackEnergy<Omega.trackEnergy>`, energies go to ``elasticStored`` (reset each step), ``plasticDissipation``, ``adhesionWork`` and ``frictionDissipation``.",
-		((vector<shared_ptr<ElastoPlasticAdhesivePhys>>,separatedContacts,,Attr::hidden,"History of contacts whose bodies separated (interaction deleted), resumed when the same pair touches again."))
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive,LawFunctor,"Elasto-plastic adhesive contact law of Shoaib (2011), chapter 2, as resolved by contact-law.md. Normal: Hertz (2.4) while $h\\le h_y$, then plastic (2.5) with history $h_0$; elastic unloading/reloading below $h_0$ (2.8–2.11); adhesion $-2\\sqrt{2\\pi wE^*}a^{3/2}$ on every branch. Tangential (:yref:`ElastoPlasticAdhesiveMat.frictionModel`): ``'spring'``, an incremental spring $k_s=8G^*a$ rotated with the contact, scaled by $a_{new}/a_{old}$ when the contact shrinks, capped by $\\mu F_{crit}$; or ``'sliding'`` (2.12), $-\\mu F_{crit}$ along the slip velocity. When the bodies separate ($h<0$) the interaction is deleted and its history kept in the law (``separatedHistory()``), resumed at re-contact (thesis 3.4) and saved with the scene; a history dies with either body. With :yref:`O.trackEnergy<Omega.trackEnergy>`, energies go to ``elasticStored`` (reset each step), ``plasticDissipation``, ``adhesionWork`` and ``frictionDissipation``; the tangential bookkeeping is exact for the leapfrog scheme (work $-\\tfrac12(F_t^{n-1}+F_t^n)\\cdot\\Delta u$ minus the change of $|F_t|^2/2k_s$).",
+		((vector<shared_ptr<ElastoPlasticAdhesivePhys>>,contactHistory,,Attr::hidden,"Histories of the contacts this law has processed (live and separated), resumed when the same pair of bodies touches again."))
 		((bool,keepSeparated,false,,"Keep interactions alive when the bodies separate (history stays in the interaction, no deletion); default: delete them and keep their history in the law (``separatedHistory()``)."))
+		((Real,slidingStopFraction,0.1,,"Regularisation of the ``'sliding'`` model at small slip speed: $|F_t|=\\min(\\mu F_{crit},\\ \\beta\\, m_{eff}|v_t|/\\Delta t)$ with $\\beta$ this fraction and $m_{eff}$ the contact's effective tangential mass. Below the crossover speed Coulomb sliding would stop the slip within $1/\\beta$ steps, and an explicit scheme would overshoot (chatter); the cap removes at most the fraction $\\beta$ of the relative tangential velocity per step (stable for up to $\\approx 2/\\beta$ contacts acting on one body). Must be in (0, 1]."))
+		((int,historyPurgeInterval,1000,,"Purge the histories of erased bodies every this many steps (also before O.save and whenever the history is read)."))
 		((int,elasticIx,-1,(Attr::hidden|Attr::noSave),"Energy tracker index"))
 		((int,plasticIx,-1,(Attr::hidden|Attr::noSave),"Energy tracker index"))
 		((int,adhesionIx,-1,(Attr::hidden|Attr::noSave),"Energy tracker index"))
 		((int,frictionIx,-1,(Attr::hidden|Attr::noSave),"Energy tracker index"))
 		,
 		/*ctor*/,
-		.def("countSeparated",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::countSeparated,"Number of separated contacts whose history is kept.")
-		.def("separatedHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::separatedHistory,"List of the :yref:`ElastoPlasticAdhesivePhys` of separated contacts (their history, keyed by id1, id2).")
+		.def("countSeparated",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::countSeparated,"Number of separated contacts whose history is kept (after a purge).")
+		.def("separatedHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::separatedHistory,"List of the :yref:`ElastoPlasticAdhesivePhys` of separated contacts (their history, keyed by id1, id2), after a purge.")
+		.def("purgeHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::purgeHistory,"Drop the histories whose bodies no longer exist; returns how many were dropped.")
+		.def("adoptHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::adoptHistory,"Take over the contact histories of another instance of this law (when O.engines are replaced).")
+		.def("countHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::countHistory,"Number of histories kept (live and separated contacts), after a purge.")
 	);
 	// clang-format on
+	int countHistory()
+	{
+		purgeHistory();
+		return static_cast<int>(contactHistory.size());
+	}
 	FUNCTOR2D(ScGeom, ElastoPlasticAdhesivePhys);
 	DECLARE_LOGGER;
 };
@@ -162,10 +206,17 @@ public:
 	static void        report(const std::string& message); // thread-safe; first fault wins
 	static bool        pending();
 	static std::string take();
+	//! The message of the last fault raised by action() and not yet taken (empty if none): YADE's
+	//! O.wait() loses an exception thrown before it starts waiting; yade_ext.runner.run_steps checks this.
+	static std::string takeRaised();
 	void               action() override;
 	// clang-format off
 	DECLARE_LOGGER;
-	YADE_CLASS_BASE_DOC(ElastoPlasticAdhesiveFaultCheck,GlobalEngine,"Raise, as an exception that stops the run, the first fault recorded by the :yref:`ElastoPlasticAdhesiveMat` functors during the step (invalid parameter of a material, non-finite overlap or force naming the two body ids). Put it right after :yref:`InteractionLoop`.");
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(ElastoPlasticAdhesiveFaultCheck,GlobalEngine,"Raise, as an exception that stops the run, the first fault recorded by the :yref:`ElastoPlasticAdhesiveMat` functors during the step (invalid parameter of a material, non-finite overlap or force naming the two body ids). Put it right after :yref:`InteractionLoop`. Also purges the law's histories of erased bodies every :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive.historyPurgeInterval` steps.",
+		/*attrs*/,
+		/*ctor*/,
+		.def("takeRaised",&ElastoPlasticAdhesiveFaultCheck::takeRaised,"Message of the last fault raised (and forget it); '' if none. ``O.run(n, True)`` can miss an exception raised in the run's first step (YADE's ``O.wait()`` returns without checking when the run has already stopped): ``yade_ext.runner.run_steps`` raises it.").staticmethod("takeRaised")
+	);
 	// clang-format on
 };
 REGISTER_SERIALIZABLE(ElastoPlasticAdhesiveFaultCheck);

@@ -72,9 +72,9 @@ void ParticleRecorder::action()
 		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());
 		if (!loop) continue;
 		for (const auto& f : loop->lawDispatcher->functors) {
-			const auto* law = dynamic_cast<const Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive*>(f.get());
+			auto* law = dynamic_cast<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive*>(f.get());
 			if (!law) continue;
-			for (const auto& p : law->separatedContacts)
+			for (const auto& p : law->separatedContacts()) // purged: histories of erased bodies do not count
 				addShare(p->id1, p->id2, contactDeformation(*p, false));
 		}
 	}

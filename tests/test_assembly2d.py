@@ -98,14 +98,14 @@ def test_energy_balance_without_friction(case, adhesion):
     assert summary["energy_balance_rel_error"] < 1e-4
 
 
-def test_energy_balance_with_friction_is_approximate():
-    """With friction the tangential spring's stiffness 8 G* a changes with the contact radius, so the
-    stored tangential energy |Ft|^2 / 2ks is not the work done on it: the balance holds to 1e-2
-    (observed: 1.9e-3 to 6.3e-3 for the 100-particle random assembly over seeds 1-6, 2.6e-3 here),
-    while friction dissipates a measurable part (> 1 %; 22 % here) of the input energy."""
-    h, s, e, summary = assembly2d.run(params(**SMALL_RANDOM, friction=True))
+@pytest.mark.parametrize("adhesion", [False, True])
+def test_energy_balance_with_friction(adhesion):
+    """With friction the balance closes as tightly as without (1e-4): the law books the work done
+    on the tangential spring exactly, including what it releases when ks = 8 G* a changes (before
+    that fix: 1.9e-3 to 6.3e-3), while friction dissipates a measurable part (> 1 %) of the input."""
+    h, s, e, summary = assembly2d.run(params(**SMALL_RANDOM, friction=True, adhesion=adhesion))
     assert summary["energies_final_J"]["frictionDissipation"] > 1e-2 * h["e0"]
-    assert summary["energy_balance_rel_error"] < 1e-2
+    assert summary["energy_balance_rel_error"] < 1e-4
 
 
 def test_force_balance_between_hammer_and_walls_at_rest_under_a_held_hammer():

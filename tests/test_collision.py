@@ -80,3 +80,32 @@ def test_plastic_collision_energy_balance(adhesion):
         assert e["adhesionWork"] != 0
     restitution = rec["v_out"] / v
     assert 0 < restitution < 1
+
+
+@pytest.mark.parametrize("model", ["spring", "sliding"])
+@pytest.mark.parametrize("adhesion", [False, True])
+def test_oblique_frictional_collision_energy_balance(model, adhesion):
+    """An oblique plastic collision with friction (mu 0.1) and free rotations: kinetic (translation
+    and rotation, at the force step) + stored (normal and tangential) + plastic + adhesion + friction
+    equals the initial kinetic energy within 1e-4 at every step, for both friction models; friction
+    dissipated a measurable part, and the spheres leave spinning (the tangential force acts at the
+    contact point)."""
+    from yade import O
+    mat = materials.aluminium(adhesion=adhesion, friction=True, friction_model=model)
+    id1, id2, _ = scenes.two_sphere_collision(10.0, material=mat, dt_factor=0.2)
+    # tangential component: sphere 2 also moves along y, hitting sphere 1 off-centre
+    O.bodies[id2].state.vel = (-5.0, 3.0, 0)
+    O.bodies[id2].state.pos = O.bodies[id2].state.pos + (0, 0.3 * scenes.R, 0)
+    ke0 = sum(0.5 * O.bodies[i].state.mass * O.bodies[i].state.vel.squaredNorm() for i in (id1, id2))
+    err, touched = 0.0, False
+    for _ in range(60000):
+        O.step()
+        err = max(err, abs(energy.total_on_step() - ke0) / ke0)
+        real = O.interactions.has(id1, id2) and O.interactions[id1, id2].isReal
+        touched = touched or real
+        if touched and not real and O.iter % 100 == 0 and (O.bodies[id2].state.pos - O.bodies[id1].state.pos).norm() > 2.2 * scenes.R:
+            break
+    assert touched
+    assert err < 1e-4
+    assert O.energy["frictionDissipation"] > 1e-3 * ke0
+    assert O.bodies[id1].state.angVel.norm() > 0 and O.bodies[id2].state.angVel.norm() > 0

@@ -4,7 +4,7 @@ import math
 import pytest
 
 import scenes
-from yade_ext import materials
+from yade_ext import materials, runner
 
 BAD = [
     ("young", 0.0), ("young", -70e9), ("poisson", 0.5), ("poisson", -1.0), ("poisson", 0.7), ("density", 0.0),
@@ -47,7 +47,7 @@ def test_base_parameter_changed_after_construction_stops_the_run(name, value):
     id1, id2, _ = scenes.two_sphere_collision(1.0, gap=-1e-8)  # in contact from the start
     setattr(O.bodies[id1].material, name, value)
     with pytest.raises(RuntimeError, match=rf"bodies {id1} and {id2}: {name}="):
-        O.run(10, True)
+        runner.run_steps(10)
     assert O.iter <= 1
     assert O.forces.f(id1).norm() == 0
 
@@ -55,10 +55,10 @@ def test_base_parameter_changed_after_construction_stops_the_run(name, value):
 def test_nan_overlap_stops_with_body_ids():
     from yade import O
     id1, id2, _ = scenes.two_sphere_collision(1.0, gap=-1e-8)
-    O.run(5, True)
+    runner.run_steps(5)
     O.bodies[id2].state.pos = (float("nan"), 0, 0)
     with pytest.raises(RuntimeError, match=rf"non-finite overlap .* bodies {id1} and {id2}"):
-        O.run(10, True)
+        runner.run_steps(10)
     # the run can be inspected afterwards; nothing crashed
     assert O.iter >= 5
 
@@ -76,10 +76,10 @@ def test_recorder_reports_erased_body():
     id1, id2, _ = scenes.two_sphere_collision(1.0)
     rec = recorders.ParticleSeries([id1, id2], 1e-9)
     O.engines = O.engines[:-1] + [rec.engine] + O.engines[-1:]
-    O.run(3, True)
+    runner.run_steps(3)
     O.bodies.erase(id2)
     with pytest.raises(RuntimeError, match=f"recorded body {id2} was erased"):
-        O.run(3, True)
+        runner.run_steps(3)
 
 
 def test_recorder_rejects_unknown_ids():
@@ -89,4 +89,4 @@ def test_recorder_rejects_unknown_ids():
     rec = recorders.ParticleSeries([id1, 99], 1e-9)
     O.engines = O.engines[:-1] + [rec.engine] + O.engines[-1:]
     with pytest.raises(RuntimeError, match=r"ids\[1\]=99 is not a body"):
-        O.run(2, True)
+        runner.run_steps(2)

@@ -33,10 +33,9 @@ def test_sliding_force_is_mu_fcrit(adhesion, partner):
     a = e["a"]
     Fcrit = e["Fcrit"]
     assert_allclose(rec["FnNoAdhesion"][-1], Fcrit, rtol=1e-9)
-    # stick: the first tangential step gives |Ft| = ks du with ks = 8 G* a (du: YADE's ScGeom
-    # shear increment, which includes its anti-ratcheting factor (R1+R2)/(R1+R2-h))
-    du = rec["shearInc"][n_load + 1]
-    assert abs(du / (u[n_load + 1] - u[n_load]) - 1) < 1e-2
+    # stick: the first tangential step gives |Ft| = ks du with ks = 8 G* a and du the displacement of
+    # the contact point (not YADE's ScGeom shear increment, which scales it by (R1+R2)/(R1+R2-h))
+    du = u[n_load + 1] - u[n_load]
     assert_allclose(rec["ks"][-1], 8 * pair.Gstar * a, rtol=1e-9)
     assert_allclose(rec["Ft"][n_load + 1], 8 * pair.Gstar * a * du, rtol=1e-9)
     # slip: capped at mu F_crit (never mu |Fn|)

@@ -59,3 +59,21 @@ def contact_law(omega=None):
                 if isinstance(f, Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive):
                     return f
     raise LookupError("no Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive in O.engines")
+
+
+def replace_engines(new_engines, omega=None):
+    """Set ``O.engines = new_engines`` keeping the contact history: the new engines' Law2 adopts the
+    histories (separated contacts included) kept by the current one. A bare ``O.engines = ...``
+    with a new Law2 starts without the separated contacts' histories (the law warns)."""
+    if omega is None:
+        from yade import O as omega
+    try:
+        old = contact_law(omega)
+    except LookupError:
+        old = None
+    omega.engines = list(new_engines)
+    if old is not None:
+        new = contact_law(omega)
+        if new is not old:
+            new.adoptHistory(old)
+    return omega.engines

@@ -14,7 +14,7 @@ import numpy as np
 PARTNERS = ("sphere", "wall", "box", "facet")
 
 RECORDED = ("h", "hGeom", "shearInc", "R0", "Fn", "FnNoAdhesion", "Fad", "a", "branch", "h0", "yielded", "hres", "Ft", "ks",
-            "elastic", "plastic", "adhesion", "friction", "exists", "Fx1", "Fx2")
+            "elastic", "plastic", "adhesion", "friction", "exists", "Fx1", "Fx2", "Fy1", "Fy2", "Tz1", "Tz2", "y2")
 
 
 def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, radius2=50e-6, tangential=None, dt=1e-9,
@@ -27,7 +27,8 @@ def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, 
     hertzian: the ``hertzian`` flag of YADE's Wall/Box/Facet Ig2 functors (radius they report for the
     flat body); the law must give R0 = R of the sphere either way.
     Returns a dict of numpy arrays, one value per step (see RECORDED); 'exists' tells whether the
-    interaction existed (False once it was deleted at separation).
+    interaction existed (False once it was deleted at separation). Forces and torques (Fx1, Fy1,
+    Tz1...) are those YADE applies to the bodies (O.forces), y2 the tangential position of sphere 2.
     """
     from yade import O
     from yade.wrapper import ElastoPlasticAdhesivePhys
@@ -91,8 +92,11 @@ def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, 
         out["h"][i] = h
         I = O.interactions[id1, id2] if O.interactions.has(id1, id2) else None
         phys = I.phys if (I is not None and I.isReal) else None
-        out["Fx1"][i] = O.forces.f(id1, sync=True)[0]
-        out["Fx2"][i] = O.forces.f(id2, sync=True)[0]
+        f1, f2 = O.forces.f(id1, sync=True), O.forces.f(id2, sync=True)
+        out["Fx1"][i], out["Fy1"][i] = f1[0], f1[1]
+        out["Fx2"][i], out["Fy2"][i] = f2[0], f2[1]
+        out["Tz1"][i], out["Tz2"][i] = O.forces.t(id1)[2], O.forces.t(id2)[2]
+        out["y2"][i] = s2.pos[1]
         if isinstance(phys, ElastoPlasticAdhesivePhys):
             n = I.geom.normal
             out["exists"][i] = 1

@@ -11,6 +11,9 @@ THESIS_WORK_OF_ADHESION = 0.5
 THESIS_FRICTION = 0.1
 #: c^2 for an ideally plastic material (eq. 2.5).
 THESIS_C2 = 1.43
+#: Tangential models of the law (ElastoPlasticAdhesiveMat.frictionModel): 'spring' (Mindlin spring
+#: capped by Coulomb, contact-law.md) and 'sliding' (the thesis's eq. 2.12 as written, no sticking).
+FRICTION_MODELS = ("spring", "sliding")
 
 ALUMINIUM = dict(density=2700.0, yieldStress=146e6, young=70e9, poisson=0.30)
 STEEL = dict(density=7800.0, yieldStress=400e6, young=210e9, poisson=0.35)
@@ -20,9 +23,11 @@ STEEL = dict(density=7800.0, yieldStress=400e6, young=210e9, poisson=0.35)
 LOADING_ELEMENT_YIELD_STRESS = 1e12
 
 
-def _make(props, adhesion, friction, label, work_of_adhesion, mu, c2, **overrides):
+def _make(props, adhesion, friction, label, work_of_adhesion, mu, c2, friction_model="spring", **overrides):
     from yade.wrapper import ElastoPlasticAdhesiveMat
 
+    if friction_model not in FRICTION_MODELS:
+        raise ValueError(f"frictionModel={friction_model!r} (friction_model) must be one of {FRICTION_MODELS}")
     p = dict(props)
     p.update(overrides)
     w = (work_of_adhesion if work_of_adhesion is not None else THESIS_WORK_OF_ADHESION) if adhesion else 0.0
@@ -31,26 +36,29 @@ def _make(props, adhesion, friction, label, work_of_adhesion, mu, c2, **override
         raise ValueError(f"friction coefficient mu={m} must be >= 0")
     return ElastoPlasticAdhesiveMat(
         density=p["density"], young=p["young"], poisson=p["poisson"], yieldStress=p["yieldStress"],
-        workOfAdhesion=w, frictionAngle=math.atan(m), c2=c2, label=label)
+        workOfAdhesion=w, frictionAngle=math.atan(m), c2=c2, frictionModel=friction_model, label=label)
 
 
-def aluminium(adhesion=True, friction=True, label="aluminium", work_of_adhesion=None, mu=None, c2=THESIS_C2, **overrides):
+def aluminium(adhesion=True, friction=True, label="aluminium", work_of_adhesion=None, mu=None, c2=THESIS_C2, friction_model="spring",
+              **overrides):
     """Aluminium particles: 2700 kg/m^3, sigma_y 146 MPa, E 70 GPa, nu 0.30; w = 0.5 J/m^2, mu = 0.1.
 
-    ``adhesion=False`` sets w = 0, ``friction=False`` sets mu = 0; any property can be overridden
-    by keyword (``density``, ``young``, ``poisson``, ``yieldStress``)."""
-    return _make(ALUMINIUM, adhesion, friction, label, work_of_adhesion, mu, c2, **overrides)
+    ``adhesion=False`` sets w = 0, ``friction=False`` sets mu = 0; ``friction_model`` is 'spring'
+    or 'sliding' (FRICTION_MODELS); any property can be overridden by keyword (``density``,
+    ``young``, ``poisson``, ``yieldStress``)."""
+    return _make(ALUMINIUM, adhesion, friction, label, work_of_adhesion, mu, c2, friction_model, **overrides)
 
 
-def steel(adhesion=True, friction=True, label="steel", work_of_adhesion=None, mu=None, c2=THESIS_C2, **overrides):
+def steel(adhesion=True, friction=True, label="steel", work_of_adhesion=None, mu=None, c2=THESIS_C2, friction_model="spring", **overrides):
     """Steel particles: 7800 kg/m^3, sigma_y 400 MPa, E 210 GPa, nu 0.35; w = 0.5 J/m^2, mu = 0.1."""
-    return _make(STEEL, adhesion, friction, label, work_of_adhesion, mu, c2, **overrides)
+    return _make(STEEL, adhesion, friction, label, work_of_adhesion, mu, c2, friction_model, **overrides)
 
 
-def loading_steel(label="loading_steel", friction=False, mu=None):
+def loading_steel(label="loading_steel", friction=False, mu=None, friction_model="spring"):
     """Steel of the loading elements: steel's density and elasticity, a yield stress so high that
-    they deform only elastically, no adhesion (w = 0 makes every pair with them non-adhesive)."""
-    return _make(dict(STEEL, yieldStress=LOADING_ELEMENT_YIELD_STRESS), False, friction, label, None, mu, THESIS_C2)
+    they deform only elastically, no adhesion (w = 0 makes every pair with them non-adhesive).
+    Its ``friction_model`` must be that of the particles it touches."""
+    return _make(dict(STEEL, yieldStress=LOADING_ELEMENT_YIELD_STRESS), False, friction, label, None, mu, THESIS_C2, friction_model)
 
 
 def by_name(name, **kw):

@@ -55,3 +55,86 @@ def plastic_wave_transit_time(radius, density, yield_stress, c2=1.43):
     k = plastic_stiffness(yield_stress, radius / 2, c2)
     m = 4.0 / 3.0 * math.pi * radius ** 3 * density
     return 1.0 / math.sqrt(k / m)
+
+
+#: Largest overlap / radius assumed for the stiffest contact of a scene (stability_limit): the
+#: pairwise law is stretched well before it (contacts interact), so 0.2 bounds what our runs reach.
+DEFAULT_MAX_OVERLAP_RATIO = 0.2
+#: Contacts per particle assumed by the stability bound (12: densest packing of equal spheres).
+DEFAULT_COORDINATION = 12
+
+
+def _effective_modulus(E1, nu1, E2, nu2):
+    return 1.0 / ((1 - nu1 ** 2) / E1 + (1 - nu2 ** 2) / E2)
+
+
+def contact_stiffness_bound(Estar, R0, sigma_y, c2, h0):
+    """Stiffest tangent normal stiffness of a contact of effective radius R0 that reached the overlap
+    h0 [N/m]: max of the plastic stiffness 6 pi c2 sigma_y R0 (eq. 2.7) and the elastic one 2 E* a,
+    with a0 = sqrt(2 c2 R0 h0) (2.6, unloading/reloading, 2.8-2.11) if it yielded, sqrt(R0 h0) (Hertz)
+    if it cannot (h0 <= h_y)."""
+    hy = R0 * (9 * math.pi * c2 * sigma_y / (2 * Estar)) ** 2
+    a = math.sqrt(2 * c2 * R0 * h0) if h0 > hy else math.sqrt(R0 * h0)
+    return max(plastic_stiffness(sigma_y, R0, c2) if h0 > hy else 0.0, 2 * Estar * a)
+
+
+def stability_limit(bodies=None, max_overlap_ratio=DEFAULT_MAX_OVERLAP_RATIO, coordination=DEFAULT_COORDINATION):
+    """(dt_limit [s], description of the stiffest pair) of the central-difference scheme for the
+    scene's stiffest possible contact.
+
+    Every pair of particle kinds (radius, material) and every particle kind against every flat or
+    non-particle body's material counts, with R0 = R against flat bodies. A contact's stiffness is
+    bounded by :func:`contact_stiffness_bound` at an overlap ``max_overlap_ratio`` x the smaller
+    radius. A particle with ``coordination`` such contacts to neighbours moving in opposition has the
+    highest frequency omega^2 <= coordination k (1/m1 + 1/m2) (Gershgorin), and leapfrog is stable for
+    omega dt < 2; so dt_limit = 2 / sqrt(coordination k (1/m1 + 1/m2)) (exact for a chain with
+    coordination 2). A time step above it is unstable for some state the scene can reach."""
+    from yade.wrapper import ElastoPlasticAdhesiveMat, FrictMat, Sphere
+    if bodies is None:
+        from yade import O
+        bodies = O.bodies
+    if not max_overlap_ratio > 0:
+        raise ValueError(f"max_overlap_ratio={max_overlap_ratio} must be > 0")
+    if not coordination >= 1:
+        raise ValueError(f"coordination={coordination} must be >= 1")
+    particles, flats = {}, {}
+    for b in bodies:
+        if b is None or not isinstance(b.material, FrictMat):
+            continue
+        m = b.material
+        own = isinstance(m, ElastoPlasticAdhesiveMat)
+        sigma = m.yieldStress if own else math.inf
+        c2 = m.c2 if own else 1.43
+        props = (m.young, m.poisson, sigma, c2, m.label or type(m).__name__)
+        if isinstance(b.shape, Sphere) and not b.isClumpMember and own:
+            particles[(b.shape.radius, props)] = b.state.mass
+        else:
+            # walls, boxes, facets and clump members (loading elements' faces): flat or very large
+            flats[props] = None
+    if not particles:
+        raise ValueError("stability_limit: no sphere made of ElastoPlasticAdhesiveMat")
+    best = (math.inf, "")
+    kinds = sorted(particles.items(), key=lambda kv: (kv[0][0], kv[0][1][4]))
+    for i, ((r1, p1), m1) in enumerate(kinds):
+        partners = [((r2, p2), m2) for (r2, p2), m2 in kinds[i:]] + [((math.inf, pf), math.inf) for pf in flats]
+        for (r2, p2), m2 in partners:
+            R0 = r1 if math.isinf(r2) else r1 * r2 / (r1 + r2)
+            Estar = _effective_modulus(p1[0], p1[1], p2[0], p2[1])
+            sigma, c2 = (p1[2], p1[3]) if p1[2] <= p2[2] else (p2[2], p2[3])
+            k = contact_stiffness_bound(Estar, R0, sigma, c2, max_overlap_ratio * min(r1, r2))
+            inv_mass = 1 / m1 + (0 if math.isinf(m2) else 1 / m2)
+            dt = 2 / math.sqrt(coordination * k * inv_mass)
+            if dt < best[0]:
+                other = f"{p2[4]} sphere R={r2:g} m" if not math.isinf(r2) else f"a flat {p2[4]} body"
+                best = (dt, f"{p1[4]} sphere R={r1:g} m against {other} (k={k:.4g} N/m)")
+    return best
+
+
+def check_time_step(dt, bodies=None, **kw):
+    """Raise ValueError naming the stiffest pair if ``dt`` exceeds :func:`stability_limit`."""
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"dt={dt} must be > 0 and finite")
+    limit, pair = stability_limit(bodies, **kw)
+    if dt > limit:
+        raise ValueError(f"dt={dt:.4g} s exceeds the stability limit {limit:.4g} s of the stiffest possible contact: {pair}")
+    return limit

@@ -1,0 +1,58 @@
+"""The law with 2 OpenMP threads: the energy-balance and regression tests run again in a separate
+process with OMP_NUM_THREADS=2 (libgomp reads it at start, so it cannot change inside this
+process), and the law's energy slots are registered once whatever the number of threads."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: Tests that run again with 2 threads: every energy balance, the prescribed-path audits and the
+#: fast regression subset (compared with the 1-thread references: see regression.THREADS_RTOL).
+TWO_THREAD_SELECTION = "energy_balance or work_on_the_contact or adhesion_work_across or regression"
+
+
+def _env(threads):
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), YADE_EXT_TEST_THREADS=str(threads))
+    env.pop("PYTEST_ADDOPTS", None)
+    return env
+
+
+def test_energy_slots_are_registered_once_with_two_threads():
+    """A 2D assembly with friction and adhesion stepped with 2 threads from its first step (when all
+    threads meet new contacts at once): each energy name has exactly one slot and the balance holds."""
+    code = f"""
+import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}]
+import conftest  # sets up YADE from this clone's prefix
+from yade import O
+import types
+from yade_ext.scenarios import assembly2d
+from yade_ext import energy
+p = types.SimpleNamespace(description='t', **dict(assembly2d.DEFAULTS, case='random', nParticles=40, friction=True, adhesion=True,
+                          vtkInterval=0.0, maxTime=20e-6))
+h = assembly2d.build(p)
+assert O.numThreads == 2, O.numThreads
+O.run(50, True)
+names = [k for k, v in O.energy.items()]
+print('NAMES', sorted(names))
+assert len(names) == len(set(names)), names
+per_thread = O.energy._perThreadData
+print('OK', len(per_thread['plasticDissipation']))
+"""
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=_env(2), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "OK 2" in r.stdout
+
+
+@pytest.mark.skipif(os.environ.get("YADE_EXT_TEST_THREADS", "1") != "1", reason="already the 2-thread run")
+def test_energy_balance_and_regression_tests_pass_with_two_threads():
+    """Re-run the energy-balance, energy-audit and fast regression tests in a process with 2 threads."""
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-x", str(ROOT / "tests"),
+                        "-k", TWO_THREAD_SELECTION, "--deselect", "tests/test_threads.py"],
+                       cwd=ROOT, env=_env(2), capture_output=True, text=True, timeout=900)
+    tail = (r.stdout + r.stderr)[-4000:]
+    assert r.returncode == 0, tail
+    assert " passed" in tail
