@@ -37,7 +37,7 @@ def test_sliding_force_is_mu_fcrit(adhesion, partner):
     # the contact point (not YADE's ScGeom shear increment, which scales it by (R1+R2)/(R1+R2-h))
     du = u[n_load + 1] - u[n_load]
     assert_allclose(rec["ks"][-1], 8 * pair.Gstar * a, rtol=1e-9)
-    assert_allclose(rec["Ft"][n_load + 1], 8 * pair.Gstar * a * du, rtol=1e-9)
+    assert_allclose(rec["Ft"][n_load + 1], 8 * pair.Gstar * a * du, rtol=1e-6)  # sphere: the normal tilts by u/d
     # slip: capped at mu F_crit (never mu |Fn|)
     assert_allclose(rec["Ft"][-50:], pair.mu * Fcrit, rtol=1e-9)
     if adhesion:
