@@ -15,6 +15,20 @@ if not _libdirs:
     raise pytest.UsageError(f"no built YADE prefix in {PREFIX}: run tools/build.sh (or tools/test.sh)")
 os.environ["YADE_PREFIX"] = str(PREFIX)
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def libgomp_loaded():
+    """Whether libgomp is mapped into this process (it reads its OMP_* variables when loaded)."""
+    return "libgomp" in Path("/proc/self/maps").read_text()
+
+
+# Idle OpenMP threads sleep instead of spinning (busy-waiting threads crawl on a shared machine),
+# unless the user chose. tools/test.sh exports the same default; setting it here is enough for a plain
+# `pytest` only if libgomp is not loaded yet, which the `import yade` below is the first to do
+# (tests/test_launchers.py checks that the policy takes effect).
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = "passive"
+LIBGOMP_LOADED_BEFORE_YADE = libgomp_loaded()
 sys.path.insert(0, str(_libdirs[-1] / "py"))
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -7,6 +7,8 @@ that a rebuild after editing the law recompiles only what changed.
 
 Outputs (all under <repo>/build, so two clones never overwrite each other):
   build/prefix/lib/yade-<version>/   symlinks to the cached YADE libraries + libyade_ext.so
+  build/prefix/bin/                  YADE's two launchers, patched: import yade_ext, no listening
+                                     sockets unless asked (--servers), OMP_WAIT_POLICY=passive default
   yade_ext/_contact_law.so           Python module with the law's pure functions (for tests)
 """
 import argparse
@@ -108,26 +110,82 @@ def make_prefix(out: Path, yade_lib: Path, yade_bin: Path, plugin: Path) -> None
     for stale in lib.iterdir():
         if stale.name not in wanted:
             stale.unlink()
-    # bin/: the batch launcher as is (it runs $YADE_PREFIX/bin/yade-<version> for each job), and the
-    # main launcher with one added line that imports yade_ext into the session's namespace.
+    # bin/: both launchers, patched (see patch_main_launcher, patch_batch_launcher); the batch
+    # launcher runs $YADE_PREFIX/bin/yade-<version>, i.e. our patched main launcher, for each job.
     bindir = out / "prefix" / "bin"
     bindir.mkdir(parents=True, exist_ok=True)
     version = version_dir[len("yade"):]  # "-2025.2.0"
-    main_src = yade_bin / f"yade{version}"
-    text = main_src.read_text()
-    anchor = "from math import *\n"
-    if anchor not in text:
-        sys.exit(f"build_plugin: cannot find {anchor!r} in {main_src} to add 'import yade_ext'")
-    patched = text.replace(anchor, anchor + "import yade_ext  # added by yade_ext's tools/build_plugin.py\n", 1)
-    main_dst = bindir / main_src.name
-    if not main_dst.exists() or main_dst.is_symlink() or main_dst.read_text() != patched:
-        main_dst.unlink(missing_ok=True)
-        main_dst.write_text(patched)
-        main_dst.chmod(0o755)
-    batch = bindir / f"yade{version}-batch"
-    if not batch.is_symlink():
-        batch.unlink(missing_ok=True)
-        batch.symlink_to(yade_bin / batch.name)
+    for name, patch in ((f"yade{version}", patch_main_launcher), (f"yade{version}-batch", patch_batch_launcher)):
+        src, dst = yade_bin / name, bindir / name
+        patched = patch(src.read_text(), src)
+        if not dst.exists() or dst.is_symlink() or dst.read_text() != patched:
+            dst.unlink(missing_ok=True)
+            dst.write_text(patched)
+            dst.chmod(0o755)
+
+
+def replace_once(text: str, anchor: str, replacement: str, source: Path) -> str:
+    """``text`` with its single ``anchor`` replaced; a YADE whose launcher changed stops the build
+    instead of silently running unpatched (with open servers)."""
+    if text.count(anchor) != 1:
+        sys.exit(f"build_plugin: expected {anchor!r} exactly once in {source}; cannot patch it")
+    return text.replace(anchor, replacement, 1)
+
+
+# libgomp reads OMP_WAIT_POLICY once, when it is loaded (at the first ``import yade``), so the
+# default goes in before anything can load it. Without it, YADE's OpenMP threads busy-wait at every
+# barrier: on a shared 2-core machine a 2-thread run then crawls (65x slower than 1 thread was seen).
+WAIT_POLICY_DEFAULT = (
+    "# yade_ext: idle OpenMP threads sleep instead of spinning unless the user chose (added by tools/build_plugin.py)\n"
+    "if 'OMP_WAIT_POLICY' not in os.environ and 'GOMP_SPINCOUNT' not in os.environ: os.environ['OMP_WAIT_POLICY'] = 'passive'\n")
+
+SERVERS_REQUESTED = "os.environ.get('YADE_EXT_SERVERS') == '1'"
+
+
+def patch_main_launcher(text: str, source: Path) -> str:
+    """YADE's main script, with
+      * ``import yade_ext`` in the session's namespace;
+      * OMP_WAIT_POLICY=passive by default (WAIT_POLICY_DEFAULT);
+      * no servers unless asked: YADE starts a Python prompt (port 9000+, a guessable 6-letter
+        cookie) and an unauthenticated XML-RPC server (21000+) on all interfaces in every run.
+        They start only with ``--servers`` or YADE_EXT_SERVERS=1, and then on 127.0.0.1 only."""
+    text = replace_once(text, "from math import *\n",
+                        "from math import *\nimport yade_ext  # added by yade_ext's tools/build_plugin.py\n", source)
+    text = replace_once(text, "opts=par.parse_args()\n",
+                        "par.add_argument('--servers', dest='servers', action='store_true', help='yade_ext: start the "
+                        "remote Python prompt and XML-RPC info server (on 127.0.0.1 only); also YADE_EXT_SERVERS=1. "
+                        "Off by default.')\n" + WAIT_POLICY_DEFAULT + "opts=par.parse_args()\n", source)
+    text = replace_once(text, "\tyade.remote.runServers()\n",
+                        f"\tif opts.servers or {SERVERS_REQUESTED}:  # yade_ext: only on request, and on loopback\n"
+                        "\t\timport socketserver\n"
+                        "\t\t_bind_all = socketserver.TCPServer.server_bind\n"
+                        "\t\tdef _bind_loopback(server):\n"
+                        "\t\t\tif server.server_address[0] in ('', '0.0.0.0'): server.server_address = ('127.0.0.1',) + tuple(server.server_address[1:])\n"
+                        "\t\t\t_bind_all(server)\n"
+                        "\t\tsocketserver.TCPServer.server_bind = _bind_loopback\n"
+                        "\t\ttry: yade.remote.runServers()\n"
+                        "\t\tfinally: socketserver.TCPServer.server_bind = _bind_all\n", source)
+    return text
+
+
+def patch_batch_launcher(text: str, source: Path) -> str:
+    """yade-batch, with OMP_WAIT_POLICY=passive by default (inherited by every job) and its HTTP
+    status page (which can also stop jobs, unauthenticated) only with ``--servers`` or
+    YADE_EXT_SERVERS=1, on 127.0.0.1 only; ``--servers`` also starts the jobs' servers (their
+    XML-RPC feeds the page's per-job info)."""
+    text = replace_once(text, "import yade, yade.utils, yade.config, yade.remote\n",
+                        WAIT_POLICY_DEFAULT + "import yade, yade.utils, yade.config, yade.remote\n", source)
+    text = replace_once(text, "opts=parser.parse_args()\n",
+                        "parser.add_argument('--servers', dest='servers', action='store_true', help='yade_ext: serve the "
+                        "status page on 127.0.0.1 (port 9080+) and start the servers of every job; also YADE_EXT_SERVERS=1. "
+                        "Off by default.')\n"
+                        "opts=parser.parse_args()\n"
+                        "if opts.servers: os.environ['YADE_EXT_SERVERS'] = '1'  # the jobs inherit it\n", source)
+    text = replace_once(text, "server=HTTPServer(('',port),HttpStatsServer)",
+                        "server=HTTPServer(('127.0.0.1',port),HttpStatsServer)", source)
+    text = replace_once(text, "\nrunHttpStatsServer()\n",
+                        f"\nif {SERVERS_REQUESTED}: runHttpStatsServer()  # yade_ext: only on request\n", source)
+    return text
 
 
 def main() -> None:

@@ -7,5 +7,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/tools/build.sh"
 export PATH="/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin"
 unset PYTHONPATH PYTHONHOME PYENV_VERSION || true
+# pytest's own process loads YADE (tests/conftest.py), and libgomp reads its wait policy once at load:
+# idle OpenMP threads sleep unless the user chose otherwise (conftest sets the same default)
+[[ -n "${OMP_WAIT_POLICY+set}${GOMP_SPINCOUNT+set}" ]] || export OMP_WAIT_POLICY=passive
 cd "$ROOT"
 exec /usr/bin/python3 -m pytest -p no:cacheprovider "$ROOT/tests" "$@"
