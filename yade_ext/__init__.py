@@ -15,6 +15,7 @@ This package holds the shared Python builders used by the scenario scripts:
 - :mod:`yade_ext.params`      scenario parameters from yade-batch tables or name=value arguments
 - :mod:`yade_ext.output`      run directories and atomic result files
 - :mod:`yade_ext.plots`       figures
+- :mod:`yade_ext.sweep`       yade-batch tables on a Dask cluster (bin/yade-sweep)
 
 Submodules import ``yade`` lazily, so ``import yade_ext`` is cheap and safe before YADE starts.
 """
@@ -25,7 +26,7 @@ __version__ = "0.1.0"
 ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")
 
 _SUBMODULES = ("analysis", "builders", "compare", "energy", "engines", "loading_path", "materials", "output", "params",
-               "plots", "recorders", "regression", "runner", "scenarios", "timestep", "packing2d", "plots2d")
+               "plots", "recorders", "regression", "runner", "scenarios", "sweep", "timestep", "packing2d", "plots2d")
 
 
 def __getattr__(name):

@@ -4,11 +4,17 @@ Results of one run go to ``out/<scenario>/<description>/`` (``out`` = $YADE_EXT_
 They are written into a hidden temporary directory first and moved into place only when the run
 finished without error, so an interrupted or failed run never leaves half-written output where a
 result is expected (the previous result, if any, stays until a new one is complete).
+
+Every result directory holds ``params.json`` (unless the script wrote its own): the yade-batch table
+row it was run for (table, line, description, the row's values as written in the table) and the
+script's command-line arguments. ``yade-sweep`` compares it with the table to decide whether a row
+is already done for the same parameters (:mod:`yade_ext.sweep`).
 """
 import json
 import math
 import os
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +22,24 @@ import numpy as np
 
 def out_root():
     return Path(os.environ.get("YADE_EXT_OUT", "out"))
+
+
+PARAMS_FILE = "params.json"
+
+
+def run_parameters():
+    """What this run was started with: the yade-batch row named by $YADE_BATCH (``table:line``, as
+    YADE's readParamsFromTable reads it) with its values as written in the table (``!`` columns and
+    the description excluded), and the script's arguments (name=value overrides)."""
+    batch = os.environ.get("YADE_BATCH", "")
+    record = {"table": None, "line": None, "description": None, "row": None, "argv": list(sys.argv[1:])}
+    if batch:
+        from yade.utils import TableParamReader
+        table, line = batch.rsplit(":", 1)
+        values = TableParamReader(table).paramDict()[int(line)]
+        record.update(table=os.path.abspath(table), line=int(line), description=values["description"],
+                      row={k: v for k, v in values.items() if k != "description" and not k.startswith("!")})
+    return record
 
 
 def _check_finite(obj, path="summary"):
@@ -66,6 +90,8 @@ class RunDirectory:
                 shutil.rmtree(failed)
             self.tmp.rename(failed)
             return False
+        if not (self.tmp / PARAMS_FILE).exists():
+            self.write_json(PARAMS_FILE, run_parameters())
         old = self.final.parent / f".{self.final.name}.old-{os.getpid()}"
         if self.final.exists():
             self.final.rename(old)
