@@ -172,6 +172,8 @@ def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
     log = (tmp_path / "out" / "chain_1d" / "sweep-logs" / "row.log").read_text()
     assert "attempt 1 of line 2 lost: its worker died" in log and "attempt 2/2" in log
     assert not [p for p in (tmp_path / "out" / "chain_1d").iterdir() if p.name.startswith(".row")]
+    # the comparison's recipe came back with the result, so the comparison was redone here
+    assert (tmp_path / "out" / "chain_1d" / "comparison.csv").read_text().splitlines()[1].startswith("row,")
 
 
 def test_interrupted_sweep_leaves_no_result_and_resumes(tmp_path):
