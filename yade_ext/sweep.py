@@ -29,7 +29,6 @@ so a worker needs Python with Dask and, at the same path as here, a built checko
 import argparse
 import io
 import json
-import math
 import os
 import queue
 import shutil
@@ -278,6 +277,7 @@ class RowState:
     duration: float = None
     host: str = None
     pid: int = None
+    started: float = None  # when the current attempt started running (client's clock)
     reasons: list = field(default_factory=list)
     log: Path = None
     log_tail: str = ""
@@ -299,8 +299,9 @@ class SweepReport:
 
 
 class _Progress:
-    """One line per change: counts, ETA from the mean duration of finished rows and the cluster's
-    number of row slots."""
+    """One line per change: counts and an ETA: the mean duration of the finished rows for each row
+    left, minus what the running rows have done already, shared over the cluster's row slots (never
+    less than one row's remaining time: a row cannot be split)."""
 
     def __init__(self, states, echo, slots):
         self.states, self.echo, self.slots, self.t0 = states, echo, slots, time.time()
@@ -308,11 +309,13 @@ class _Progress:
     def line(self, what):
         count = {s: sum(1 for r in self.states.values() if r.state == s) for s in ("done", "running", "failed", "left")}
         durations = [r.duration for r in self.states.values() if r.state == "done"]
-        remaining = count["running"] + count["left"]
-        if not remaining:
+        if not count["running"] + count["left"]:
             eta = "0:00:00"
         elif durations:
-            eta = _hms(sum(durations) / len(durations) * math.ceil(remaining / max(self.slots(), 1)))
+            mean, now = sum(durations) / len(durations), time.time()
+            running = [max(mean - (now - r.started), 0.0) for r in self.states.values() if r.state == "running"]
+            work = sum(running) + mean * count["left"]
+            eta = _hms(max(work / max(self.slots(), 1), max(running, default=0.0), mean if count["left"] else 0.0))
         else:
             eta = "?"
         self.echo(f"[{time.strftime('%H:%M:%S')}] done {count['done']}/{len(self.states)}  running {count['running']}  "
@@ -479,7 +482,7 @@ def _run_rows(todo, table, script, scenario, out_root, report, scheduler, worker
                 ev = events.get()
                 st = states.get(ev.get("key"))
                 if st is not None and ev.get("event") == "running" and st.state == "left" and ev["key"] in futures:
-                    st.state, st.host, st.pid = "running", ev.get("host"), ev.get("pid")
+                    st.state, st.host, st.pid, st.started = "running", ev.get("host"), ev.get("pid"), time.time()
                     progress.line(f"{st.row.description} running on {st.host} (attempt {st.attempt})")
     except KeyboardInterrupt:
         report.interrupted = True
