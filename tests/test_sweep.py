@@ -66,6 +66,8 @@ if not os.path.exists(marker):
     with open(marker + ".tmp", "w") as fh:
         fh.write(f"{{os.getppid()}} {{os.getpid()}}")  # the Dask worker's pid, this YADE's pid
     os.rename(marker + ".tmp", marker)
+    # as a RunDirectory being written when the process is killed
+    os.makedirs(os.path.join(os.environ["YADE_EXT_OUT"], "chain_1d", f".row.tmp-{{os.getpid()}}"))
     time.sleep(300)
 exec(compile(open({str(CHAIN)!r}).read(), {str(CHAIN)!r}, "exec"))
 """)
@@ -178,7 +180,7 @@ def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
 
 def test_interrupted_sweep_leaves_no_result_and_resumes(tmp_path):
     """SIGTERM to yade-sweep while a row runs: the row's YADE process is stopped, no result
-    directory appears, and the next sweep runs the row to the end."""
+    directory appears (nor its temporary one), and the next sweep runs the row to the end."""
     marker = tmp_path / "first_attempt"
     script = _pausing_chain_script(tmp_path / "pausing", marker)
     table = tmp_path / "one.table"
@@ -199,6 +201,8 @@ def test_interrupted_sweep_leaves_no_result_and_resumes(tmp_path):
     assert "interrupted (finished rows are kept; run again to resume)" in stdout
     assert _gone(yade_pid), "the row's YADE process outlived the interrupted sweep"
     assert not (tmp_path / "out" / "chain_1d" / "row").exists()
+    # the killed row's temporary directory is removed (the process that wrote it has ended)
+    assert not [p.name for p in (tmp_path / "out" / "chain_1d").iterdir() if p.name.startswith(".row")]
     r = _cli([table, script, "--workers", 1], tmp_path / "out", tmp_path)
     assert r.returncode == 0 and "1 done, 0 skipped, 0 failed" in r.stdout, r.stdout + r.stderr
     assert _summary(tmp_path / "out" / "chain_1d" / "row")["n_particles"] == 6

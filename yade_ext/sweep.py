@@ -264,6 +264,31 @@ def install_bundle(bundle, out_root, scenario, description):
     return final
 
 
+def _process_ended(pid, wait=5.0):
+    """True once process ``pid`` of this host has ended (a zombie counts), waiting up to ``wait`` s."""
+    t0 = time.time()
+    while True:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            return True
+        if state in ("Z", "X"):
+            return True
+        if time.time() - t0 > wait:
+            return False
+        time.sleep(0.1)
+
+
+def _remove_leftovers(st, out_root, scenario):
+    """The hidden temporary directory of a RunDirectory whose YADE process was killed (worker died,
+    sweep interrupted): removed when that process ran here on this host, wrote to this output root
+    and has ended for sure. Never a result: results are directories without a leading dot."""
+    if not (st.pid and st.shared and st.host == socket.gethostname()) or not _process_ended(st.pid):
+        return
+    # setpriv execs bin/yade, which execs YADE: the worker's child pid is YADE's, RunDirectory's suffix
+    shutil.rmtree(Path(out_root) / scenario / f".{st.row.description}.tmp-{st.pid}", ignore_errors=True)
+
+
 def _hms(seconds):
     seconds = int(round(seconds))
     return f"{seconds // 3600}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}"
@@ -277,6 +302,7 @@ class RowState:
     duration: float = None
     host: str = None
     pid: int = None
+    shared: bool = False  # the current attempt writes to this output root directly
     started: float = None  # when the current attempt started running (client's clock)
     reasons: list = field(default_factory=list)
     log: Path = None
@@ -448,6 +474,7 @@ def _run_rows(todo, table, script, scenario, out_root, report, scheduler, worker
                 except KilledWorker:
                     res = dict(status="failed", reason="its worker died", log_tail="", log_text=None, shared=True,
                                duration=None)
+                    _remove_leftovers(st, out_root, scenario)
                 except Exception as exc:  # lost connection, cancelled...: the attempt is lost, retry
                     res = dict(status="failed", reason=f"{type(exc).__name__}: {exc}", log_tail="", log_text=None,
                                shared=True, duration=None)
@@ -483,6 +510,7 @@ def _run_rows(todo, table, script, scenario, out_root, report, scheduler, worker
                 st = states.get(ev.get("key"))
                 if st is not None and ev.get("event") == "running" and st.state == "left" and ev["key"] in futures:
                     st.state, st.host, st.pid, st.started = "running", ev.get("host"), ev.get("pid"), time.time()
+                    st.shared = bool(ev.get("shared"))
                     progress.line(f"{st.row.description} running on {st.host} (attempt {st.attempt})")
     except KeyboardInterrupt:
         report.interrupted = True
@@ -494,6 +522,9 @@ def _run_rows(todo, table, script, scenario, out_root, report, scheduler, worker
             client.close()
         if cluster is not None:
             cluster.close()  # stops the workers: their YADE processes die with them (parent-death signal)
+            for st in {id(st): st for st in states.values()}.values():
+                if st.state == "running":
+                    _remove_leftovers(st, out_root, scenario)
         marker.unlink(missing_ok=True)
 
 
