@@ -163,8 +163,12 @@ def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
         assert _gone(yade_pid), "the row's YADE process outlived its worker"
         stdout, _ = proc.communicate(timeout=120)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        if proc.poll() is None:  # a failed test: stop the sweep as a user would, so it stops its cluster
+            proc.terminate()
+            try:
+                proc.wait(30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
     assert proc.returncode == 0, stdout
     assert "row failed (its worker died), retrying (attempt 2/2)" in stdout
     assert "1 done, 0 skipped, 0 failed" in stdout
@@ -195,8 +199,12 @@ def test_interrupted_sweep_leaves_no_result_and_resumes(tmp_path):
         proc.send_signal(signal.SIGTERM)
         stdout, _ = proc.communicate(timeout=60)
     finally:
-        if proc.poll() is None:
-            proc.kill()
+        if proc.poll() is None:  # a failed test: stop the sweep as a user would, so it stops its cluster
+            proc.terminate()
+            try:
+                proc.wait(30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
     assert proc.returncode == 130, stdout
     assert "interrupted (finished rows are kept; run again to resume)" in stdout
     assert _gone(yade_pid), "the row's YADE process outlived the interrupted sweep"
