@@ -196,18 +196,19 @@ def run_row(job):
                    OMP_NUM_THREADS=str(job["threads"]))
         cmd = [str(launcher), f"--threads={job['threads']}", f"--nice={job['nice']}", "-n", "-x", str(script)]
         cwd = job["cwd"] if Path(job["cwd"]).is_dir() else tmp
-        with open(log, "a" if job["attempt"] > 1 else "w") as fh:
+        with open(log, "ab" if job["attempt"] > 1 else "wb") as fh:
+            this_attempt = fh.tell()  # the log holds the earlier attempts too: judge this one only
             fh.write(f"==== yade-sweep: {job['table']} line {job['line']} ({job['description']}), attempt "
                      f"{job['attempt']}/{job['attempts']} on {host}, {time.asctime()}\n"
-                     f"==== YADE_BATCH={env['YADE_BATCH']} YADE_EXT_OUT={out_root} {' '.join(cmd)}\n")
+                     f"==== YADE_BATCH={env['YADE_BATCH']} YADE_EXT_OUT={out_root} {' '.join(cmd)}\n".encode())
             fh.flush()
             proc = subprocess.Popen(_die_with_worker(cmd), stdout=fh, stderr=subprocess.STDOUT,
                                     stdin=subprocess.DEVNULL, cwd=cwd, env=env)
             _announce(job, event="running", host=host, pid=proc.pid, shared=shared)
             returncode = proc.wait()
             duration = time.time() - started
-            fh.write(f"==== exit status {returncode}, {duration:.1f} s\n")
-        text = log.read_text(errors="replace")
+            fh.write(f"==== exit status {returncode}, {duration:.1f} s\n".encode())
+        text = log.read_bytes()[this_attempt:].decode(errors="replace")
         # yade-batch counts a job as done when YADE printed its normal exit, whatever the status
         exited_normally = returncode == 0 or any(l.startswith("Yade: normal exit.") for l in text.splitlines())
         fresh = _stamp(result_dir / SUMMARY_FILE) not in (None, before)
