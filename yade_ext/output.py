@@ -81,6 +81,7 @@ class RunDirectory:
             shutil.rmtree(self.tmp)
         self.tmp.mkdir(parents=True)
         self.path = self.tmp
+        self.parameters = run_parameters()  # now, while the table is surely there (YADE just read it)
         return self
 
     def __exit__(self, exc_type, exc, tb):
@@ -91,7 +92,7 @@ class RunDirectory:
             self.tmp.rename(failed)
             return False
         if not (self.tmp / PARAMS_FILE).exists():
-            self.write_json(PARAMS_FILE, run_parameters())
+            self.write_json(PARAMS_FILE, self.parameters)
         old = self.final.parent / f".{self.final.name}.old-{os.getpid()}"
         if self.final.exists():
             self.final.rename(old)
