@@ -62,6 +62,7 @@ DEFAULTS = dict(
     smallRadiusMin=0.75,      # nonhomog: smaller radii uniform in [smallRadiusMin R, R)
     steelFraction=0.3,        # nonhomog: fraction of steel particles
     friction=False,           # mu = 0.1 between particles and with walls and hammer
+    frictionModel="sliding",  # 'sliding' (thesis eq. 2.12 as written) or 'spring' (Mindlin spring + Coulomb cap)
     adhesion=False,           # w = 0.5 J/m^2 between particles and with walls
     compactionEnergy=0.3,     # E_c [J/g of powder] (thesis range 0.1-0.6 J/g)
     impactVelocity=5.0,       # hammer speed at impact [m/s] (thesis 4.3)
@@ -88,6 +89,8 @@ WALLS = ("left", "right", "bottom")
 def _check(p):
     if p.case not in CASES:
         raise ValueError(f"case={p.case!r} must be one of {CASES}")
+    if p.frictionModel not in materials.FRICTION_MODELS:
+        raise ValueError(f"frictionModel={p.frictionModel!r} must be one of {materials.FRICTION_MODELS}")
     if p.stopCriterion not in STOP_CRITERIA:
         raise ValueError(f"stopCriterion={p.stopCriterion!r} must be one of {STOP_CRITERIA}")
     for name in ("radius", "impactVelocity", "sampleInterval", "maxTime"):
@@ -138,11 +141,12 @@ def build(p):
     from yade import O, utils
     x, y, r, kind, rows, W = layout(p)
     O.reset()
-    mats = {"aluminium": materials.aluminium(adhesion=p.adhesion, friction=p.friction),
-            "steel": materials.steel(adhesion=p.adhesion, friction=p.friction)}
-    wall_mat = materials.steel(adhesion=p.adhesion, friction=p.friction, label="container",
+    fm = p.frictionModel
+    mats = {"aluminium": materials.aluminium(adhesion=p.adhesion, friction=p.friction, friction_model=fm),
+            "steel": materials.steel(adhesion=p.adhesion, friction=p.friction, friction_model=fm)}
+    wall_mat = materials.steel(adhesion=p.adhesion, friction=p.friction, label="container", friction_model=fm,
                                yieldStress=materials.LOADING_ELEMENT_YIELD_STRESS)
-    hammer_mat = materials.loading_steel(label="hammer", friction=p.friction)
+    hammer_mat = materials.loading_steel(label="hammer", friction=p.friction, friction_model=fm)
     for m in list(mats.values()) + [wall_mat, hammer_mat]:
         O.materials.append(m)
     bodies = []
@@ -318,7 +322,7 @@ def run(p, vtk_dir=None, chunk=2000):
     n_curve = min(len(t), 400)
     ci = np.unique(np.linspace(0, len(t) - 1, n_curve).round().astype(int))
     summary = dict(
-        case=p.case, friction=p.friction, adhesion=p.adhesion, n_particles=n, n_steel=sum(k == "steel" for k in h["kind"]),
+        case=p.case, friction=p.friction, friction_model=p.frictionModel if p.friction else None, adhesion=p.adhesion, n_particles=n, n_steel=sum(k == "steel" for k in h["kind"]),
         container_width_m=h["width"], container_width_radii=width_radii(p), initial_height_m=h["face0"],
         initial_packing_fraction=h["packing_fraction"], radius_min_m=float(h["radii"].min()), radius_max_m=float(h["radii"].max()),
         dt_s=O.dt, steps=O.iter, wall_clock_s=wall, steps_per_second=O.iter / wall if wall > 0 else None, threads=O.numThreads,
