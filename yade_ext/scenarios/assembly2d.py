@@ -45,12 +45,12 @@ once the assembly is dense), P1 the first time u falls halfway from u(P0) to u(P
 
 import numpy as np
 
-from .. import analysis, builders, energy, engines, materials, packing2d, recorders, runner, timestep
+from .. import analysis, builders, energy, engines, materials, packing2d, params, recorders, runner, timestep
 
 CASES = ("hex", "random", "nonhomog")
 STOP_CRITERIA = ("release", "time")
 
-DEFAULTS = dict(
+DEFAULTS = params.Defaults(
     case="hex",               # 'hex', 'random' or 'nonhomog'
     radius=50e-6,             # normal particle radius R [m] (thesis 4.3: 50 µm)
     widthRadii=0.0,           # container width in radii; 0 = case default (hex/nonhomog 32, random 20)
@@ -85,26 +85,51 @@ REFERENCES = dict(
 WALLS = ("left", "right", "bottom")
 
 
-def _check(p):
-    if p.case not in CASES:
-        raise ValueError(f"case={p.case!r} must be one of {CASES}")
-    if p.stopCriterion not in STOP_CRITERIA:
-        raise ValueError(f"stopCriterion={p.stopCriterion!r} must be one of {STOP_CRITERIA}")
-    for name in ("radius", "impactVelocity", "sampleInterval", "maxTime"):
-        if not getattr(p, name) > 0:
-            raise ValueError(f"{name}={getattr(p, name)} must be > 0")
-    for name in ("dt", "vtkInterval", "afterRelease", "widthRadii"):
-        if not getattr(p, name) >= 0:
-            raise ValueError(f"{name}={getattr(p, name)} must be >= 0")
-    for name in ("smallFraction", "steelFraction"):
-        if not 0 <= getattr(p, name) <= 1:
-            raise ValueError(f"{name}={getattr(p, name)} must be in [0, 1]")
-    if not (isinstance(p.seed, int) and p.seed >= 0):
-        raise ValueError(f"seed={p.seed!r} must be an integer >= 0")
-    if p.case == "random" and not width_radii(p) >= 2:
-        raise ValueError(f"widthRadii={p.widthRadii} must be >= 2 (one diameter) for the random case")
-    if not 0 < p.smallRadiusMin <= 1:
-        raise ValueError(f"smallRadiusMin={p.smallRadiusMin} must be in (0, 1]")
+def _width(v, p):
+    """widthRadii: 0 (the case's default), at least one diameter for the random case, an even
+    integer >= 4 for the lattices (rows of widthRadii/2 touching particles)."""
+    if v == 0:
+        return
+    if p.case == "random":
+        if not v >= 2:
+            raise ValueError("the random case needs at least one diameter")
+    elif not (v >= 4 and float(v).is_integer() and int(v) % 2 == 0):
+        raise ValueError(f"case {p.case!r} needs an even integer >= 4")
+
+
+#: Allowed values of every parameter (yade_ext.params.check_ranges), checked in this order before
+#: anything is built (case and maxTime before the parameters whose range depends on them).
+PARAMETER_RANGES = dict(
+    case=params.OneOf(*CASES),
+    radius=params.positive(),
+    widthRadii=params.Validated(_width, "0 (case default), >= 2 for case 'random', an even integer >= 4 for 'hex'/'nonhomog'"),
+    nRows=params.at_least(1),
+    nParticles=params.at_least(1),
+    # random sequential addition jams near 0.547 (yade_ext.packing2d)
+    packingFraction=params.interval(0, 0.5, low_open=True),
+    seed=params.non_negative(integer=True),
+    smallFraction=params.fraction(),
+    smallRadiusMin=params.interval(0, 1, low_open=True),
+    steelFraction=params.fraction(),
+    friction=params.flag(),
+    adhesion=params.flag(),
+    compactionEnergy=params.positive(),
+    impactVelocity=params.positive(),  # hammer speed towards the particles
+    maxTime=params.positive(),
+    dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
+    sampleInterval=params.interval(0, "maxTime", low_open=True),
+    vtkInterval=params.non_negative(),  # 0 = no snapshots
+    stopCriterion=params.OneOf(*STOP_CRITERIA),
+    afterRelease=params.non_negative(),
+)
+
+
+DEFAULTS.ranges = PARAMETER_RANGES  # read_params checks them too
+
+
+def check(p):
+    """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES."""
+    return params.check_ranges(p, PARAMETER_RANGES)
 
 
 def width_radii(p):
@@ -113,7 +138,7 @@ def width_radii(p):
 
 def layout(p):
     """Particle centres, radii, material names and lattice rows (-1 for the random case)."""
-    _check(p)
+    check(p)
     R, wr = p.radius, width_radii(p)
     W = wr * R
     if p.case == "random":

@@ -17,9 +17,9 @@ import math
 
 import numpy as np
 
-from .. import analysis, builders, energy, engines, materials, recorders, runner, timestep
+from .. import analysis, builders, energy, engines, materials, params, recorders, runner, timestep
 
-DEFAULTS = dict(
+DEFAULTS = params.Defaults(
     nParticles=100,          # number of particles (Paper A: 100)
     radius=50e-6,            # particle radius [m] (Paper A: diameter 100 µm)
     steel="",                # 1-based indices of steel particles, e.g. '51-100' or '3,7,9'
@@ -39,6 +39,50 @@ DEFAULTS = dict(
 
 STOP_CRITERIA = ("release", "time")
 
+
+def _index_set(v, p):
+    builders.parse_index_set(v, p.nParticles)
+
+
+def _sizes(v, p):
+    for i, r in builders.parse_values_at(v, p.nParticles, "sizes").items():
+        if not r > 0:
+            raise ValueError(f"radius {r} of particle {i + 1} must be > 0")
+
+
+def _voids(v, p):
+    if 0 in builders.parse_values_at(v, p.nParticles, "voids"):
+        raise ValueError("a gap before particle 1 would separate it from the loading element")
+
+
+#: Allowed values of every parameter (yade_ext.params.check_ranges), checked in this order before
+#: anything is built: bounds and index sets that refer to other parameters come after those.
+PARAMETER_RANGES = dict(
+    nParticles=params.at_least(2),
+    radius=params.positive(),
+    steel=params.Validated(_index_set, "a set of particle indices in 1..nParticles such as '51-100' or '3,7,9'"),
+    steelFraction=params.fraction(),
+    seed=params.non_negative(integer=True),
+    sizes=params.Validated(_sizes, "'R@indices; ...' with radii R > 0 and indices in 1..nParticles"),
+    voids=params.Validated(_voids, "'gap@indices; ...' with gaps >= 0 and indices in 2..nParticles"),
+    adhesion=params.flag(),
+    compactionEnergy=params.positive(),
+    impactVelocity=params.positive(),  # towards the particles
+    maxTime=params.positive(),
+    dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
+    sampleInterval=params.interval(0, "maxTime", low_open=True),
+    stopCriterion=params.OneOf(*STOP_CRITERIA),
+    afterReleaseTransits=params.non_negative(),
+)
+
+
+DEFAULTS.ranges = PARAMETER_RANGES  # read_params checks them too
+
+
+def check(p):
+    """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES."""
+    return params.check_ranges(p, PARAMETER_RANGES)
+
 #: Stored regression references (yade_ext.regression; made by tools/make_reference.sh chain_1d).
 REFERENCES = dict(
     name="chain_1d", tables=["chain_paper_b.table"], extra={"paperA_default": {}},
@@ -48,30 +92,21 @@ REFERENCES = dict(
 
 
 def particle_layout(p):
-    """radii, per-particle material names, gaps from the parameters (all validated)."""
-    n = p.nParticles
-    if not (isinstance(n, int) and n >= 2):
-        raise ValueError(f"nParticles={n} must be an integer >= 2")
-    if not p.radius > 0:
-        raise ValueError(f"radius={p.radius} must be > 0")
+    """radii, per-particle material names, gaps from the parameters (checked first)."""
+    check(p)
+    n = int(p.nParticles)
     radii = [p.radius] * n
     for i, r in builders.parse_values_at(p.sizes, n, "sizes").items():
-        if not r > 0:
-            raise ValueError(f"sizes: radius {r} of particle {i + 1} must be > 0")
         radii[i] = r
     kind = ["aluminium"] * n
     for i in builders.parse_index_set(p.steel, n):
         kind[i] = "steel"
-    if not 0 <= p.steelFraction <= 1:
-        raise ValueError(f"steelFraction={p.steelFraction} must be in [0, 1]")
     if p.steelFraction > 0:
         rng = np.random.default_rng(p.seed)
         for i in rng.choice(n, size=int(round(p.steelFraction * n)), replace=False):
             kind[int(i)] = "steel"
     gaps = [0.0] * n
     for i, g in builders.parse_values_at(p.voids, n, "voids").items():
-        if i == 0:
-            raise ValueError("voids: a gap before particle 1 would separate it from the loading element; use indices >= 2")
         gaps[i] = g
     return radii, kind, gaps
 
@@ -79,13 +114,7 @@ def particle_layout(p):
 def build(p):
     """Build the scene in O; returns a dict of handles."""
     from yade import O
-    if p.stopCriterion not in STOP_CRITERIA:
-        raise ValueError(f"stopCriterion={p.stopCriterion!r} must be one of {STOP_CRITERIA}")
-    if not p.maxTime > 0:
-        raise ValueError(f"maxTime={p.maxTime} must be > 0")
-    if not p.dt >= 0:
-        raise ValueError(f"dt={p.dt} must be >= 0 (0 = eq. 3.3)")
-    radii, kind, gaps = particle_layout(p)
+    radii, kind, gaps = particle_layout(p)  # checks every parameter first
     O.reset()
     mats = {"aluminium": materials.aluminium(adhesion=p.adhesion, friction=False),
             "steel": materials.steel(adhesion=p.adhesion, friction=False)}

@@ -52,7 +52,7 @@ at least as fast as the next, their mutual contacts and the front face contact o
 """
 import numpy as np
 
-from .. import builders, energy, engines, materials, recorders, runner, timestep
+from .. import builders, energy, engines, materials, params, recorders, runner, timestep
 
 CASES = {
     "A": ("hammer",),
@@ -69,7 +69,7 @@ SETTLE_TOLERANCE = 1e-3
 SEPARATION_THRESHOLD = 1e-9
 REAR = {"A": False, "B": False, "C": True, "D": False, "E": True}  # RA2 behind the particles?
 
-DEFAULTS = dict(
+DEFAULTS = params.Defaults(
     case="B",                     # A..E (Fig 3.4)
     nParticles=100,
     radius=50e-6,                 # particle radius [m]
@@ -96,20 +96,34 @@ REFERENCES = dict(
     series_keys=["element_v", "SED", "SPD"])
 
 
-def _check(p):
-    if p.case not in CASES:
-        raise ValueError(f"case={p.case!r} must be one of {sorted(CASES)}")
-    for name in ("hammerMassRatio", "pistonMassFraction", "assistMassFraction", "contactRadiusRatio", "assistContactRadiusRatio",
-                 "radius", "maxTime", "sampleInterval"):
-        if not getattr(p, name) > 0:
-            raise ValueError(f"{name}={getattr(p, name)} must be > 0")
-    for name in ("hammerGap", "elementGap", "dt"):
-        if not getattr(p, name) >= 0:
-            raise ValueError(f"{name}={getattr(p, name)} must be >= 0")
-    if not p.hammerVelocity > 0:
-        raise ValueError(f"hammerVelocity={p.hammerVelocity} must be > 0 (towards the particles)")
-    if not (isinstance(p.nParticles, int) and p.nParticles >= 2):
-        raise ValueError(f"nParticles={p.nParticles} must be an integer >= 2")
+#: Allowed values of every parameter (yade_ext.params.check_ranges), checked in this order before
+#: anything is built (maxTime before the intervals bounded by it).
+PARAMETER_RANGES = dict(
+    case=params.OneOf(*sorted(CASES)),
+    nParticles=params.at_least(2),
+    radius=params.positive(),
+    adhesion=params.flag(),
+    hammerMassRatio=params.positive(),
+    pistonMassFraction=params.positive(),
+    assistMassFraction=params.positive(),
+    hammerVelocity=params.positive(),  # towards the particles
+    contactRadiusRatio=params.positive(),
+    assistContactRadiusRatio=params.positive(),
+    hammerGap=params.non_negative(),
+    elementGap=params.non_negative(),
+    maxTime=params.positive(),
+    dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
+    sampleInterval=params.interval(0, "maxTime", low_open=True),
+    afterReleaseTransits=params.non_negative(),
+)
+
+
+DEFAULTS.ranges = PARAMETER_RANGES  # read_params checks them too
+
+
+def check(p):
+    """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES."""
+    return params.check_ranges(p, PARAMETER_RANGES)
 
 
 def _element(x_flat, direction, curved_radius, mass, material, half, mask_flat, mask_curved):
@@ -134,9 +148,9 @@ def _element(x_flat, direction, curved_radius, mass, material, half, mask_flat, 
 def build(p):
     """Build the scene in O; returns handles (ids of elements, members, particles; initial data)."""
     from yade import O, utils
-    _check(p)
+    check(p)
     O.reset()
-    R, n = p.radius, p.nParticles
+    R, n = p.radius, int(p.nParticles)
     al = materials.aluminium(adhesion=p.adhesion, friction=False)
     steel = materials.loading_steel(label="loading_elements")
     O.materials.append([al, steel])
