@@ -375,6 +375,7 @@ def run(p, vtk_dir=None, chunk=2000):
         front = analysis.shock_front(ra["row_force"])
         depth = h["face0"] - np.array([h["y0"][h["rows"] == j].mean() for j in range(n_rows - 1, -1, -1)])
         v_pass, v_cycle, events = analysis.shock_speeds(t, front, depth)
+        reasons = {k: events.pop(f"{k}_reason") for k in ("first_pass", "first_cycle")}  # why a speed is None
         # cycles during loading only (to P3): once the hammer turns back the front is noise
         cycles = compaction_cycles(t[:P[3] + 1], front[:P[3] + 1], n_rows)
         for c in cycles:
@@ -385,6 +386,7 @@ def run(p, vtk_dir=None, chunk=2000):
         series["row_front"] = front
         series["row_depth"] = depth
         summary.update(n_rows=n_rows, shock_speed_first_pass_m_s=v_pass, shock_speed_first_cycle_m_s=v_cycle,
+                       shock_speed_first_pass_reason=reasons["first_pass"], shock_speed_first_cycle_reason=reasons["first_cycle"],
                        shock_events_s=events, compaction_cycles=cycles, n_complete_cycles=sum(c["top_sample"] is not None for c in cycles))
     series["P_samples"] = np.array(P)
     series["radii"] = h["radii"]

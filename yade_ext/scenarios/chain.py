@@ -162,6 +162,8 @@ def run(p, chunk=2000):
     F, v, d = s["fx"][:, :n], s["vx"][:, :n], s["deformation"][:, :n]
     front = analysis.shock_front(F)
     v_pass, v_cycle, events = analysis.shock_speeds(s["t"], front, h["x0"])
+    # why a speed is None (not completed in the run, or the front could not be followed)
+    reasons = {k: events.pop(f"{k}_reason") for k in ("first_pass", "first_cycle")}
     balance = abs(energy.total_on_step() - h["e0"]) / h["e0"]
     final_def = [float(x) for x in d[-1]]
     summary = dict(
@@ -169,6 +171,7 @@ def run(p, chunk=2000):
         simulated_time_s=O.time, compaction_energy_J_per_g=p.compactionEnergy, impact_velocity_m_s=p.impactVelocity,
         loading_mass_kg=h["mass"], loading_mass_over_particle_mass=h["mass"] / O.bodies[ids[0]].state.mass,
         powder_mass_kg=h["powder_mass"], shock_speed_first_pass_m_s=v_pass, shock_speed_first_cycle_m_s=v_cycle,
+        shock_speed_first_pass_reason=reasons["first_pass"], shock_speed_first_cycle_reason=reasons["first_cycle"],
         shock_events_s=events, release_time_s=t_release, stop_criterion=p.stopCriterion,
         final_loading_element_velocity_m_s=float(O.bodies[tool].state.vel[0]),
         energy_initial_J=h["e0"], energy_balance_rel_error=balance, energies_final_J=energy.energies(),
