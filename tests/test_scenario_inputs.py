@@ -38,7 +38,7 @@ BAD = {
         ("case", "square"), ("radius", 0.0), ("widthRadii", -4.0), ("widthRadii", 5.0), ("widthRadii", 2.0),
         ("nRows", 0), ("nRows", 1.5), ("nParticles", 0), ("packingFraction", 0.0), ("packingFraction", 0.6),
         ("seed", -1), ("smallFraction", 1.1), ("smallRadiusMin", 0.0), ("smallRadiusMin", 1.2), ("steelFraction", -0.3),
-        ("friction", 0), ("adhesion", None), ("compactionEnergy", 0.0), ("impactVelocity", -5.0), ("maxTime", 0.0),
+        ("friction", 0), ("frictionModel", "viscous"), ("adhesion", None), ("compactionEnergy", 0.0), ("impactVelocity", -5.0), ("maxTime", 0.0),
         ("dt", -1e-9), ("sampleInterval", 0.0), ("sampleInterval", 2e-3), ("vtkInterval", -1e-6),
         ("stopCriterion", "never"), ("afterRelease", -1e-6),
     ],

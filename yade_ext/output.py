@@ -107,6 +107,16 @@ class RunDirectory:
         _check_finite(obj, name)
         (self.path / name).write_text(json.dumps(obj, indent=2, sort_keys=True, allow_nan=False) + "\n")
 
+    def write_rows(self, name, rows):
+        """A CSV table from a list of dicts (the keys of the first row as columns)."""
+        import csv
+        rows = [_plain(r) for r in rows]
+        _check_finite(rows, name)
+        with open(self.path / name, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
     def save_npz(self, name, **arrays):
         for k, v in arrays.items():
             a = np.asarray(v)

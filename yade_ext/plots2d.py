@@ -166,3 +166,45 @@ def friction_adhesion(path, rows):
     if not runs:
         a.text(0.5, 0.5, "no random-assembly runs yet", transform=a.transAxes, ha="center")
     plots.save(fig, path)
+
+
+def friction_models(path, rows, curves, summary, seed):
+    """Fig 4.10 with both friction models: (a) the hammer's downward speed u(t) of every
+    configuration for one seed, (b) the compact deformation at P3 and at the end relative to the
+    run without the added effect (each seed a dot, the mean a bar), (c) the mean energy split."""
+    fig, axes = plt.subplots(1, 3, figsize=(17, 5))
+    ax = axes[0]
+    for name, c in curves.items():
+        ax.plot(np.asarray(c["t_s"]) * 1e6, c["hammer_speed_m_s"], label=name, lw=1.2)
+    ax.set(xlabel="t [µs]", ylabel="hammer speed u [m/s]", title=f"(a) hammer speed, seed {seed} (S1: rearrangement, S2: dense)")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    cfgs = [c for c in summary if "compact_P3_m_ratio" in summary[c]]
+    x = np.arange(len(cfgs))
+    for j, (key, label) in enumerate((("compact_P3_m", "at P3"), ("compact_end_m", "at the end"))):
+        means = [summary[c][f"{key}_ratio"]["mean"] for c in cfgs]
+        ax.bar(x + (j - 0.5) * 0.38, means, 0.36, label=label, alpha=0.7)
+        by = {(r["config"], r["seed"]): r for r in rows}
+        for i, c in enumerate(cfgs):
+            base = summary[c][f"{key}_ratio"]["baseline"]
+            vals = [by[(c, s)][key] / by[(base, s)][key] for (cc, s) in by if cc == c and (base, s) in by]
+            ax.plot(np.full(len(vals), i + (j - 0.5) * 0.38), vals, "k.", ms=4)
+    ax.axhline(1, color="k", lw=0.8)
+    ax.set_xticks(x, [f"{c}\n/ {summary[c]['compact_P3_m_ratio']['baseline']}" for c in cfgs], fontsize=7)
+    ax.set(ylabel="compact deformation ratio", title="(b) effect on the compact deformation (dots: seeds)")
+    ax.legend(fontsize=8)
+    ax = axes[2]
+    parts = (("plastic_fraction", "plastic"), ("friction_fraction", "friction"), ("adhesion_fraction", "adhesion work"),
+             ("stored_fraction", "stored"), ("kinetic_fraction", "kinetic left"))
+    names = list(summary)
+    bottom_pos, bottom_neg = np.zeros(len(names)), np.zeros(len(names))
+    for key, label in parts:
+        v = np.array([summary[c][key] for c in names])
+        b = np.where(v >= 0, bottom_pos, bottom_neg)
+        ax.bar(np.arange(len(names)), v, 0.6, bottom=b, label=label)
+        bottom_pos += np.where(v >= 0, v, 0)
+        bottom_neg += np.where(v < 0, v, 0)
+    ax.set_xticks(np.arange(len(names)), names, rotation=30, ha="right", fontsize=7)
+    ax.set(ylabel="fraction of the hammer's energy (mean over seeds)", title="(c) energy split at the end")
+    ax.legend(fontsize=8)
+    plots.save(fig, path)
