@@ -22,7 +22,7 @@ def test_hammer_piston_collision_is_the_elastic_two_body_result():
     """Hammer (M) on the piston (M/2), the piston 100 µm away from the particles: a free elastic
     impact, v_h' = v (M - m)/(M + m) = v/3 and v_p' = 2 M v/(M + m) = 4v/3. The Hertz contact
     (R0 = 18 R) is resolved in ~1000 steps, for which the leapfrog restitution is 1 to ~1e-6."""
-    p = params(case="B", elementGap=100e-6)
+    p = params(case="B", hammerGap=0.0, elementGap=100e-6)
     h, v = run_for(p, 5e-6)
     v0 = p.hammerVelocity
     assert_allclose([v["hammer"], v["piston"]], [v0 / 3, 4 * v0 / 3], rtol=1e-5)
@@ -31,7 +31,7 @@ def test_hammer_piston_collision_is_the_elastic_two_body_result():
 def test_sequential_collisions_hammer_piston_ra1():
     """Case D with 20 µm gaps between piston, RA1 and the particles: the hammer hits the piston
     (v/3, 4v/3), the piston then hits RA1 (M/4): 4v/9 and 16v/9; the hammer never catches up."""
-    p = params(case="D", elementGap=20e-6)
+    p = params(case="D", hammerGap=0.0, elementGap=20e-6)
     h, v = run_for(p, 8e-6)
     v0 = p.hammerVelocity
     assert_allclose([v["hammer"], v["piston"], v["RA1"]], [v0 / 3, 4 * v0 / 9, 16 * v0 / 9], rtol=1e-5)
@@ -63,7 +63,7 @@ def test_events_and_outputs_of_case_b():
     assert names[:6] == ["impact sequence ends", "front element stops", "particles push it free", "struck again",
                          "front element stops", "particles push it free"]
     t_p1 = summary["events"][1][2]
-    loading = s["t"] < t_p1
+    loading = (s["t"] < t_p1) & (s["SED"] > 0)   # from the first contact with particle 1 to P1
     assert_allclose(s["SPD"][loading], s["SED"][loading], rtol=0, atol=1e-3 * s["SPD"].max())
     assert summary["compaction_rounds"] >= 2
 
@@ -73,3 +73,28 @@ def test_bad_parameters_named():
                     (dict(hammerVelocity=-3.0), "hammerVelocity"), (dict(nParticles=1), "nParticles")]:
         with pytest.raises(ValueError, match=msg):
             piston_die.build(params(**kw))
+
+
+def test_default_start_is_a_sequence_of_separate_impacts():
+    """Default (sequential) start of case D: the hammer-piston impact is over before the piston
+    reaches RA1, that one is over before RA1 reaches particle 1 (the contact forces of successive
+    interfaces never overlap in time), and when RA1 first touches particle 1 the elements still carry
+    the hammer's whole initial energy (elastic elements, no friction: the gaps cost nothing)."""
+    from yade import O
+    p = params(case="D", nParticles=10)
+    h = piston_die.build(p)
+    front_box, first = h["members"]["RA1"][0], h["ids"][0]
+    on = {"piston": [], "RA1": [], "particles": []}
+    for k in range(int(30e-6 / O.dt)):
+        O.step()
+        for e in ("piston", "RA1"):
+            if O.forces.f(h["struck"][e], sync=True).norm() > 0:
+                on[e].append(k)
+        if O.interactions.has(front_box, first) and O.interactions[front_box, first].isReal \
+                and O.interactions[front_box, first].phys.branch != 0:
+            on["particles"].append(k)
+            break
+    assert on["piston"] and on["RA1"] and on["particles"]
+    assert max(on["piston"]) < min(on["RA1"]) and max(on["RA1"]) < min(on["particles"])
+    ke = sum(0.5 * h["masses"][e] * O.bodies[h["elements"][e]].state.vel[0] ** 2 for e in ("hammer", "piston", "RA1"))
+    assert_allclose(ke, h["e0"], rtol=1e-5)

@@ -17,7 +17,16 @@ Choices the thesis leaves open (all parameters):
   every contact between two loading elements, and RA2's contact with the die wall, that same curved
   face (``assistContactRadiusRatio``, default 18): each element is struck on a curved face and
   strikes with a flat one. Faces touching particles are flat (R0 = R of the particle).
-- All bodies start touching (zero gaps, ``elementGap``, ``hammerGap``), the hammer moving.
+- Sequential start (default): the thesis narrates each case as a sequence of impacts ("the hammer
+  strikes the piston which hits the RA1 ...", P0 = the hammer-piston impact). The loading elements
+  start ``hammerGap`` = ``elementGap`` = 10 µm apart and 10 µm from particle 1, so each impact is over
+  before the next begins: an element-element impact lasts about 1.1 µs (Hertz, steel on the 18 R face
+  at 3-5 m/s), during which the struck element moves at most 5 m/s x 1.1 µs = 5.7 µm < 10 µm (tested:
+  the contact forces of successive interfaces never overlap). The gaps change neither the compaction
+  energy (no gravity, no friction, elastic elements: tested) nor anything but the start times.
+  ``hammerGap=0 elementGap=0`` gives the touching start (every element in contact at t = 0, the
+  hammer moving), rows ``D_touching``, ``E_touching``. The particles sit against the die
+  (``rearGap`` = 0).
 - Each element is a rigid YADE clump of a large sphere member (the curved face) and a box member
   (the flat face), with the element's mass; collision masks make each member interact only across
   its own interface, so the members' volumes never touch anything else.
@@ -25,7 +34,8 @@ Choices the thesis leaves open (all parameters):
 Definitions (thesis 3.3, Fig 3.5):
 - front/rear compaction end: the flat face touching particle 1 / the last particle (the rear end
   is the die wall in cases A, B, D, RA2 in C, E); displacements positive towards the particles.
-- SED = front-end displacement + rear-end displacement (both towards the particles).
+- SED = front-end displacement + rear-end displacement (both towards the particles), each measured
+  from where that end first touches the particles (the initial gaps subtracted).
 - SPD = sum of particle deformations, each particle's deformation being its share of its contacts'
   deformation (half of a particle-particle contact, all of a contact with a flat face; the overlap
   while closed, the permanent deformation h_res once open). SPD is then the sum of all contact
@@ -80,8 +90,9 @@ DEFAULTS = params.Defaults(
     hammerVelocity=3.0,           # [m/s]
     contactRadiusRatio=18.0,      # radius of the piston's face struck by the hammer / particle radius
     assistContactRadiusRatio=18.0,  # same for RA1's face struck by the piston and RA2's face on the die
-    hammerGap=0.0,                # initial gap hammer - next element [m]
-    elementGap=0.0,               # initial gaps between the other elements and the particles [m]
+    hammerGap=10e-6,              # initial gap hammer - next element [m] (sequential impacts, see below)
+    elementGap=10e-6,             # initial gaps between the other loading elements and to particle 1 [m]
+    rearGap=0.0,                  # initial gaps last particle - die wall / RA2, RA2 - die wall [m]
     dt=0.0,                       # [s]; 0 = eq. (3.3)
     sampleInterval=50e-9,         # [s]
     afterReleaseTransits=2.0,
@@ -111,6 +122,7 @@ PARAMETER_RANGES = dict(
     assistContactRadiusRatio=params.positive(),
     hammerGap=params.non_negative(),
     elementGap=params.non_negative(),
+    rearGap=params.non_negative(),
     maxTime=params.positive(),
     dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
     sampleInterval=params.interval(0, "maxTime", low_open=True),
@@ -195,12 +207,12 @@ def build(p):
     if REAR[p.case]:
         bit = next_bit
         next_bit *= 2
-        cid, box_id, sph_id, pole = _element(x_end + p.elementGap, -1, radii["RA2"], masses["RA2"], steel, R, PARTICLE_BIT, bit)
+        cid, box_id, sph_id, pole = _element(x_end + p.rearGap, -1, radii["RA2"], masses["RA2"], steel, R, PARTICLE_BIT, bit)
         elements["RA2"], members["RA2"] = cid, (box_id, sph_id)
-        die = O.bodies.append(utils.wall((pole + p.elementGap, 0, 0), axis=0, material=steel))
+        die = O.bodies.append(utils.wall((pole + p.rearGap, 0, 0), axis=0, material=steel))
         O.bodies[die].groupMask = bit
     else:
-        die = O.bodies.append(utils.wall((x_end + p.elementGap, 0, 0), axis=0, material=steel))
+        die = O.bodies.append(utils.wall((x_end + p.rearGap, 0, 0), axis=0, material=steel))
         O.bodies[die].groupMask = PARTICLE_BIT
     order = list(upstream) + (["RA2"] if REAR[p.case] else [])
     front = upstream[-1]
@@ -339,7 +351,9 @@ def _analyse(p, h, energies, wall, t_free):
     element_ke = 0.5 * element_v ** 2 * np.array([h["masses"][e] for e in order])
     front_disp = element_x[:, order.index(h["front"])] - element_x[0, order.index(h["front"])]
     rear_disp = -(element_x[:, order.index("RA2")] - element_x[0, order.index("RA2")]) if "RA2" in order else np.zeros_like(t)
-    SED = front_disp + rear_disp
+    # compaction ends measured from where they touch the particles (the initial gaps subtracted):
+    # negative before the front face first reaches particle 1
+    SED = front_disp + rear_disp - p.elementGap - p.rearGap
     SPD = s["deformation"][:, :n].sum(axis=1)
     # force of the upstream element on each struck (curved) face, >= 0 in compression
     interface = {e: s["fx"][:, col[m]] for e, m in h["struck"].items()}
@@ -348,14 +362,14 @@ def _analyse(p, h, energies, wall, t_free):
     upstream_force = s["fx"][:, col[h["struck"][h["front"]]]] if h["front"] in h["struck"] else 0.0
     face_force = -(fe - upstream_force)  # force the front face exerts on particle 1 (>= 0 in compression)
     pressing = face_force > 1e-2 * max(face_force.max(), 1e-300)
-    # end of the first impact sequence between elements: all mutual forces back to zero
-    mutual = np.zeros_like(t, bool)
-    for e in ("piston", "RA1"):
-        if e in interface:
-            mutual |= interface[e] > 0
+    # end of the first impact sequence between elements: every element-element interface has been
+    # loaded once and all their forces are back to zero (with gaps the impacts come one after the
+    # other; touching, they are simultaneous)
+    loaded = [interface[e] > 0 for e in ("piston", "RA1") if e in interface]
     first_impact = {}
-    if mutual.any():
-        on = np.argmax(mutual)
+    if loaded and all(m.any() for m in loaded):
+        on = max(int(np.argmax(m)) for m in loaded)
+        mutual = np.logical_or.reduce(loaded)
         off = np.where(~mutual[on:])[0]
         k_end = on + off[0] if len(off) else len(t) - 1
     else:
