@@ -24,14 +24,14 @@ BAD = {
         ("seed", -1), ("seed", 1.5), ("sizes", "-1@3"), ("sizes", "0@3"), ("sizes", "75e-6@101"), ("sizes", "75e-6"),
         ("voids", "1e-6@1"), ("voids", "-1e-6@5"), ("voids", "1e-6@0"), ("adhesion", 1),
         ("compactionEnergy", 0.0), ("compactionEnergy", -1.0), ("impactVelocity", -5.0), ("impactVelocity", 0.0),
-        ("impactVelocity", float("nan")), ("maxTime", 0.0), ("maxTime", -1e-3), ("dt", -1e-9), ("dt", 1.0),
+        ("impactVelocity", float("nan")), ("maxTime", 0.0), ("maxTime", -1e-3), ("dt", -1e-9), ("dt", 1.0), ("timestepFactor", 0.0),
         ("sampleInterval", 0.0), ("sampleInterval", 1.0), ("stopCriterion", "never"), ("afterReleaseTransits", -1.0),
     ],
     "piston_die": [
         ("case", "F"), ("nParticles", 1), ("nParticles", 3.5), ("radius", 0.0), ("adhesion", "yes"),
         ("hammerMassRatio", 0.0), ("hammerMassRatio", -1300.0), ("pistonMassFraction", 0.0), ("assistMassFraction", -0.25),
         ("hammerVelocity", -3.0), ("hammerVelocity", 0.0), ("contactRadiusRatio", 0.0), ("assistContactRadiusRatio", -18.0),
-        ("hammerGap", -1e-6), ("elementGap", -1e-6), ("maxTime", 0.0), ("dt", -1e-9), ("dt", 1.0),
+        ("hammerGap", -1e-6), ("elementGap", -1e-6), ("rearGap", -1e-6), ("maxTime", 0.0), ("dt", -1e-9), ("dt", 1.0), ("timestepFactor", 0.0),
         ("sampleInterval", 0.0), ("sampleInterval", 1.0), ("afterReleaseTransits", -2.0),
     ],
     "assembly2d": [
@@ -39,7 +39,7 @@ BAD = {
         ("nRows", 0), ("nRows", 1.5), ("nParticles", 0), ("packingFraction", 0.0), ("packingFraction", 0.6),
         ("seed", -1), ("smallFraction", 1.1), ("smallRadiusMin", 0.0), ("smallRadiusMin", 1.2), ("steelFraction", -0.3),
         ("friction", 0), ("frictionModel", "viscous"), ("adhesion", None), ("compactionEnergy", 0.0), ("impactVelocity", -5.0), ("maxTime", 0.0),
-        ("dt", -1e-9), ("sampleInterval", 0.0), ("sampleInterval", 2e-3), ("vtkInterval", -1e-6),
+        ("dt", -1e-9), ("timestepFactor", 0.0), ("sampleInterval", 0.0), ("sampleInterval", 2e-3), ("vtkInterval", -1e-6),
         ("stopCriterion", "never"), ("afterRelease", -1e-6),
     ],
 }

@@ -138,3 +138,12 @@ def check_time_step(dt, bodies=None, **kw):
     if dt > limit:
         raise ValueError(f"dt={dt:.4g} s exceeds the stability limit {limit:.4g} s of the stiffest possible contact: {pair}")
     return limit
+
+
+def scene_time_step(p, coordination):
+    """The time step of a scenario run: ``p.dt`` if > 0, else eq. (3.3) with the factor
+    ``p.timestepFactor``; refused (ValueError naming the stiffest pair) above the stability limit
+    for particles with ``coordination`` contacts (chains 2, 2D lattices 6, 3D 12)."""
+    dt = p.dt if p.dt > 0 else critical_time_step(ft=p.timestepFactor)
+    check_time_step(dt, coordination=coordination)
+    return dt

@@ -67,6 +67,7 @@ DEFAULTS = params.Defaults(
     compactionEnergy=0.3,     # E_c [J/g of powder] (thesis range 0.1-0.6 J/g)
     impactVelocity=5.0,       # hammer speed at impact [m/s] (thesis 4.3)
     dt=0.0,                   # time step [s]; 0 = eq. (3.3)
+    timestepFactor=0.01,     # f_t of eq. (3.3) when dt = 0 (0.01: the thesis's; see the time-step study)
     sampleInterval=0.1e-6,    # recording interval [s]
     vtkInterval=10e-6,        # ParaView snapshots every ... [s] (0 = none; needs a directory in run())
     stopCriterion="release",
@@ -119,6 +120,7 @@ PARAMETER_RANGES = dict(
     impactVelocity=params.positive(),  # hammer speed towards the particles
     maxTime=params.positive(),
     dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
+    timestepFactor=params.interval(0, 1, low_open=True),
     sampleInterval=params.interval(0, "maxTime", low_open=True),
     vtkInterval=params.non_negative(),  # 0 = no snapshots
     stopCriterion=params.OneOf(*STOP_CRITERIA),
@@ -191,7 +193,7 @@ def build(p):
     series = recorders.ParticleSeries(ids + [hammer, walls["left"], walls["right"], walls["bottom"]], p.sampleInterval,
                                       every_step=getattr(p, "sampleEveryStep", False))  # every step: for tests
     O.engines = engines.standard_engines(extra=[series.engine])
-    O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
+    O.dt = timestep.scene_time_step(p, coordination=6)
     O.trackEnergy = True
     return dict(ids=ids, hammer=hammer, walls=walls, x0=x, y0=y, radii=r, kind=kind, rows=rows, width=W, face0=face,
                 hammer_half_thickness=R, powder_mass=powder_mass, mass=mass, series=series,

@@ -31,6 +31,7 @@ DEFAULTS = params.Defaults(
     compactionEnergy=1.0,    # E_c [J/g of powder] (thesis range 1-6.5 J/g)
     impactVelocity=10.0,     # [m/s] (thesis 4.1)
     dt=0.0,                  # time step [s]; 0 = eq. (3.3)
+    timestepFactor=0.01,     # f_t of eq. (3.3) when dt = 0 (0.01: the thesis's; see the time-step study)
     sampleInterval=50e-9,    # recording interval [s]
     stopCriterion="release",  # 'release' or 'time' (see module doc)
     afterReleaseTransits=2.0,
@@ -70,6 +71,7 @@ PARAMETER_RANGES = dict(
     impactVelocity=params.positive(),  # towards the particles
     maxTime=params.positive(),
     dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
+    timestepFactor=params.interval(0, 1, low_open=True),
     sampleInterval=params.interval(0, "maxTime", low_open=True),
     stopCriterion=params.OneOf(*STOP_CRITERIA),
     afterReleaseTransits=params.non_negative(),
@@ -129,7 +131,7 @@ def build(p):
     dead_end = builders.add_dead_end(x0[-1] + radii[-1])
     series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
     O.engines = engines.standard_engines(extra=[series.engine])
-    O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
+    O.dt = timestep.scene_time_step(p, coordination=2)
     O.trackEnergy = True
     return dict(ids=ids, tool=tool, dead_end=dead_end, x0=x0, radii=np.array(radii), kind=kind, gaps=np.array(gaps),
                 powder_mass=powder_mass, mass=mass, series=series,

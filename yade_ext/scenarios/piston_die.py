@@ -94,6 +94,7 @@ DEFAULTS = params.Defaults(
     elementGap=10e-6,             # initial gaps between the other loading elements and to particle 1 [m]
     rearGap=0.0,                  # initial gaps last particle - die wall / RA2, RA2 - die wall [m]
     dt=0.0,                       # [s]; 0 = eq. (3.3)
+    timestepFactor=0.01,     # f_t of eq. (3.3) when dt = 0 (0.01: the thesis's; see the time-step study)
     sampleInterval=50e-9,         # [s]
     afterReleaseTransits=2.0,
     maxTime=3e-3,                 # [s]
@@ -125,6 +126,7 @@ PARAMETER_RANGES = dict(
     rearGap=params.non_negative(),
     maxTime=params.positive(),
     dt=params.interval(0, "maxTime"),  # 0 = eq. (3.3)
+    timestepFactor=params.interval(0, 1, low_open=True),
     sampleInterval=params.interval(0, "maxTime", low_open=True),
     afterReleaseTransits=params.non_negative(),
 )
@@ -219,7 +221,7 @@ def build(p):
     record = ids + [elements[e] for e in order] + [struck_force_member[e] for e in order if e in struck_force_member] + [die]
     series = recorders.ParticleSeries(record, p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
     O.engines = engines.standard_engines(extra=[series.engine])
-    O.dt = p.dt if p.dt > 0 else timestep.critical_time_step()
+    O.dt = timestep.scene_time_step(p, coordination=2)
     O.trackEnergy = True
     return dict(case=p.case, ids=ids, x0=x0, elements=elements, members=members, order=order, front=front, die=die, series=series,
                 rear_id=members["RA2"][0] if REAR[p.case] else die,
