@@ -25,7 +25,7 @@ __version__ = "0.1.0"
 #: Names of the energies the contact law reports to ``O.energy`` (besides YADE's ``kinetic``).
 ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")
 
-_SUBMODULES = ("analysis", "builders", "compare", "studies", "energy", "engines", "loading_path", "materials", "output", "params",
+_SUBMODULES = ("analysis", "builders", "compare", "convergence", "studies", "energy", "engines", "loading_path", "materials", "output", "params",
                "plots", "recorders", "regression", "runner", "scenarios", "sweep", "timestep", "packing2d", "plots2d")
 
 

@@ -188,3 +188,31 @@ def particle_separation_bars(path, rows):
     b.set_xticklabels([r[0] for r in rows], rotation=45, ha="right", fontsize=8)
     b.set_ylabel("total particle separation [µm]")
     save(fig, path)
+
+
+def timestep_study(path, results, deviations, best):
+    """Relative deviation of every quantity from the smallest factor's run, and the energy balance,
+    against the factor f_t of eq. (3.3)."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 5))
+    for case, d in deviations.items():
+        fs = sorted(d)
+        for q in d[fs[0]]:
+            ys = [d[f][q] if d[f][q] is not None else np.nan for f in fs]
+            ax1.loglog(fs, np.maximum(ys, 1e-12), ".-", label=f"{case}: {q}", lw=1)
+    ax1.axhline(5e-3, color="k", ls="--", lw=0.8)
+    for case, r in results.items():
+        fs = sorted(f for f in r if "quantities" in r[f])
+        ax2.loglog(fs, [max(r[f]["energy_balance_rel_error"], 1e-16) for f in fs], "o-", label=case)
+        refused = sorted(f for f in r if "refused" in r[f])
+        if refused:
+            ax2.plot(refused, [1e-1] * len(refused), "rx", ms=9)
+    ax2.axhline(1e-4, color="k", ls="--", lw=0.8)
+    for ax in (ax1, ax2):
+        if best is not None:
+            ax.axvline(best, color="g", lw=1)
+        ax.set_xlabel("timestepFactor f_t (eq. 3.3)")
+    ax1.set(ylabel="relative deviation from the smallest f_t", title="quantities (dashed: 0.5 %)")
+    ax2.set(ylabel="energy balance error", title="energy balance (dashed: 1e-4; x: refused, above the stability limit)")
+    ax1.legend(fontsize=6)
+    ax2.legend(fontsize=8)
+    save(fig, path)

@@ -1,0 +1,37 @@
+"""Time-step study: every scenario at several factors f_t of eq. (3.3) (timestepFactor), every
+reported quantity against the run at the smallest factor, and the energy balances.
+
+    bin/yade -n -x scripts/timestep_study.py [factors='0.005,0.01,0.02,0.05,0.1,0.2'] [cases='chain_paperA,piston_die_D,hex,random']
+
+Writes out/timestep_study/<description>/: results.json (per case and factor: quantities, energy
+balance, steps, wall-clock), deviations.csv, summary.json (the recommended factor: the largest with
+every quantity within 0.5 % of the smallest factor's run and every energy balance within 1e-4) and
+timestep_study.png.
+"""
+# smoke: factors='0.05,0.1' cases='chain_paperA'
+from yade_ext import convergence, output, params, plots
+
+p = params.read_params(dict(factors=",".join(str(f) for f in convergence.FACTORS), cases=",".join(convergence.cases())))
+factors = sorted(float(f) for f in str(p.factors).split(",") if f.strip())
+names = [c for c in str(p.cases).split(",") if c.strip()]
+unknown = sorted(set(names) - set(convergence.cases()))
+if unknown or not factors or min(factors) <= 0:
+    raise ValueError(f"cases={p.cases!r} / factors={p.factors!r}: known cases {sorted(convergence.cases())}, factors > 0")
+with output.RunDirectory("timestep_study", p.description) as run:
+    results = {}
+    for name in names:
+        results[name] = {}
+        for f in factors:
+            r = convergence.run_case(name, f)
+            results[name][f] = r
+            state = r.get("refused") or f"energy balance {r['energy_balance_rel_error']:.2e}, {r['steps']} steps, {r['wall_clock_s']:.1f} s"
+            print(f"timestep_study: {name} f_t={f}: {state}", flush=True)
+    dev = convergence.deviations(results)
+    best = convergence.recommend(results)
+    rows = [dict(case=c, factor=f, quantity=q, relative_deviation=v) for c, d in dev.items() for f, qs in d.items() for q, v in qs.items()]
+    run.write_rows("deviations.csv", rows)
+    run.write_json("results.json", {c: {str(f): r for f, r in d.items()} for c, d in results.items()})
+    run.write_json("summary.json", dict(factors=factors, cases=names, recommended_factor=best, quantity_rtol=convergence.QUANTITY_RTOL,
+                                        energy_tol=convergence.ENERGY_TOL))
+    plots.timestep_study(run.path / "timestep_study.png", results, dev, best)
+print(f"timestep_study: recommended timestepFactor = {best}; wrote {run.final}")

@@ -1,0 +1,103 @@
+"""Time-step convergence study (scripts/timestep_study.py): each scenario run at several factors
+f_t of eq. (3.3), every reported quantity compared with the run at the smallest factor."""
+import math
+import types
+
+import numpy as np
+
+FACTORS = (0.005, 0.01, 0.02, 0.05, 0.1, 0.2)
+#: A factor is acceptable when every quantity is within this of the smallest factor's run...
+QUANTITY_RTOL = 5e-3
+#: ... and every energy balance within this.
+ENERGY_TOL = 1e-4
+
+
+def _namespace(module, **kw):
+    return types.SimpleNamespace(description="timestep_study", **dict(module.DEFAULTS, **kw))
+
+
+def cases():
+    """{name: (module, parameter overrides, function(summary) -> {quantity: value})}. A 3D impact is
+    included when the die3d scenario is present (its 'study' parameters, see the module)."""
+    from .scenarios import assembly2d, chain, piston_die
+    out = {
+        "chain_paperA": (chain, dict(), lambda s: {
+            "shock_speed_first_pass": s["shock_speed_first_pass_m_s"], "shock_speed_first_cycle": s["shock_speed_first_cycle_m_s"],
+            "total_final_deformation": float(np.sum(s["final_particle_deformation_m"])),
+            "final_loading_element_velocity": s["final_loading_element_velocity_m_s"]}),
+        "piston_die_D": (piston_die, dict(case="D"), lambda s: dict(
+            {f"first_impact_velocity_{e}": v for e, v in s["first_impact_velocities_m_s"].items()}, SPD=s["SPD_m"],
+            final_hammer_velocity=s["final_hammer_velocity_m_s"])),
+        "hex": (assembly2d, dict(case="hex", vtkInterval=0.0), lambda s: {
+            "final_compact_deformation": s["final_compact_deformation_m"], "compact_deformation_P3": s["points"]["P3"]["compact_deformation_m"]}),
+        "random": (assembly2d, dict(case="random", vtkInterval=0.0), lambda s: {
+            "final_compact_deformation": s["final_compact_deformation_m"], "compact_deformation_P3": s["points"]["P3"]["compact_deformation_m"]}),
+    }
+    try:
+        from .scenarios import die3d
+    except ImportError:
+        die3d = None
+    if die3d is not None and hasattr(die3d, "TIMESTEP_STUDY"):
+        overrides, extract = die3d.TIMESTEP_STUDY
+        out["die3d_impact"] = (die3d, overrides, extract)
+    return out
+
+
+def run_case(name, factor):
+    """One run; returns dict(quantities, energy_balance_rel_error, steps, wall_clock_s) or
+    dict(refused=message) when the factor exceeds the stability limit."""
+    module, overrides, extract = cases()[name]
+    p = _namespace(module, timestepFactor=factor, **overrides)
+    try:
+        result = module.run(p)
+    except ValueError as e:
+        if "stability limit" in str(e):
+            return dict(refused=str(e))
+        raise
+    summary = result[-1]
+    return dict(quantities=extract(summary), energy_balance_rel_error=summary["energy_balance_rel_error"], steps=summary["steps"],
+                wall_clock_s=summary["wall_clock_s"], dt_s=summary["dt_s"])
+
+
+def deviations(results):
+    """{case: {factor: {quantity: relative deviation from the smallest factor's run}}}."""
+    out = {}
+    for name, by_factor in results.items():
+        ok = {f: r for f, r in by_factor.items() if "quantities" in r}
+        if not ok:
+            continue
+        ref = ok[min(ok)]["quantities"]
+        out[name] = {}
+        for f, r in ok.items():
+            d = {}
+            for q, v in r["quantities"].items():
+                v0 = ref.get(q)
+                if v is None or v0 is None:
+                    d[q] = None if (v is None) != (v0 is None) else 0.0
+                else:
+                    d[q] = abs(v - v0) / abs(v0) if v0 != 0 else abs(v)
+            out[name][f] = d
+    return out
+
+
+def recommend(results, rtol=QUANTITY_RTOL, energy_tol=ENERGY_TOL):
+    """Largest factor such that, for every case, it and every smaller factor were accepted (not
+    refused), every quantity is within rtol of the smallest factor's run (a quantity that becomes
+    None counts as a failure), and every energy balance is within energy_tol."""
+    dev = deviations(results)
+    factors = sorted({f for r in results.values() for f in r})
+    best = None
+    for f in factors:
+        good = True
+        for name, by_factor in results.items():
+            r = by_factor.get(f)
+            if r is None or "refused" in r or r["energy_balance_rel_error"] > energy_tol:
+                good = False
+                break
+            if any(v is None or v > rtol for v in dev[name][f].values()):
+                good = False
+                break
+        if not good:
+            break
+        best = f
+    return best
