@@ -40,11 +40,35 @@ names = [k for k, v in O.energy.items()]
 print('NAMES', sorted(names))
 assert len(names) == len(set(names)), names
 per_thread = O.energy._perThreadData
+budget = O.engines[0]
+print('BUDGET', budget.threadsRequested, budget.threadsUsed)
 print('OK', len(per_thread['plasticDissipation']))
 """
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=_env(2), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert "OK 2" in r.stdout
+    # 40 particles + walls + hammer: too few for 2 threads (ThreadBudget keeps 1 of the 2)
+    assert "BUDGET 2 1" in r.stdout
+
+
+def test_thread_budget_keeps_the_threads_of_a_large_scene():
+    """ThreadBudget: 1200 spheres with 2 threads requested keep both; 0 = no limit keeps both too."""
+    code = f"""
+import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}]
+import conftest
+from yade import O, utils
+from yade_ext import engines, materials
+m = materials.aluminium()
+O.materials.append(m)
+O.bodies.append([utils.sphere((3e-4 * i, 0, 0), 50e-6, material=m) for i in range(1200)])
+O.engines = engines.standard_engines()
+O.dt = 1e-9
+O.run(3, True)
+print('BUDGET', O.engines[0].threadsRequested, O.engines[0].threadsUsed)
+"""
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=_env(2), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "BUDGET 2 2" in r.stdout
 
 
 @pytest.mark.skipif(os.environ.get("YADE_EXT_TEST_THREADS", "1") != "1", reason="already the 2-thread run")

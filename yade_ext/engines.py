@@ -1,5 +1,6 @@
 """The standard engine list of yade_ext scenes (contact-law.md, 'Integration').
 
+    ThreadBudget               at most bodies / min_bodies_per_thread of the requested threads
     ForceResetter
     InsertionSortCollider      spheres, walls, boxes, facets
     InteractionLoop            Ig2 (ScGeom for sphere-sphere/wall/box/facet),
@@ -25,7 +26,12 @@ def contact_law_functors():
     return geoms, physs, laws
 
 
-def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None):
+#: Bodies per OpenMP thread below which a thread does not pay (ThreadBudget; benchmarks/bench_threads.py).
+MIN_BODIES_PER_THREAD = 500
+
+
+def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
+                     min_bodies_per_thread=MIN_BODIES_PER_THREAD):
     """Engine list for O.engines. ``extra`` engines run after the contact forces are known and
     before integration (recorders, controllers). ``functors`` overrides (Ig2, Ip2, Law2) lists,
     e.g. to compare with another law in a benchmark."""
@@ -34,7 +40,10 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     if not damping >= 0:
         raise ValueError(f"damping={damping} must be >= 0")
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
+    from yade.wrapper import ThreadBudget
     engines = [
+        # fewer threads than requested when the scene is too small for them to pay (cpp/ThreadBudget.hpp)
+        ThreadBudget(minBodiesPerThread=min_bodies_per_thread, label="threadBudget"),
         ForceResetter(),
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()],

@@ -69,7 +69,8 @@ def drive_pair(overlaps, partner="sphere", mat1=None, mat2=None, radius1=50e-6, 
     id1, id2 = O.bodies.append([b1, b2])
     # No integrator: positions are imposed. Without NewtonIntegrator the collider runs every step.
     O.engines = engines.standard_engines(integrator=False)
-    for f in O.engines[2].geomDispatcher.functors:
+    loop = next(e for e in O.engines if type(e).__name__ == "InteractionLoop")
+    for f in loop.geomDispatcher.functors:
         if hasattr(f, "hertzian"):
             f.hertzian = hertzian
     O.dt = dt
