@@ -157,22 +157,25 @@ def test_no_particle_leaves_the_container(friction, adhesion):
 
 
 def test_friction_and_adhesion_effects_on_the_random_assembly():
-    """The thesis's random assembly (100 particles, seed 1, 0.3 J/g). Friction dissipates a large
-    part of the hammer's energy by sliding (> 10 % asserted; 25-57 % over seeds 1-6), energy that is
-    then not spent on plastic work: the final compact deformation is smaller with friction (ratio
-    < 0.9 asserted; 0.63-0.79 observed over seeds 1-6). Adhesion does work on the closing contacts
-    (adhesionWork < 0), which adds to the plastic work: the final compact deformation is larger with
-    adhesion (1.02-1.15 times over seeds 1-6; only the sign is asserted). The thesis reports more
-    compact deformation with friction (Fig 4.10b): this model does not reproduce that."""
+    """The thesis's random assembly (100 particles, seed 1, 0.3 J/g), friction with both models.
+    Friction dissipates a large part of the hammer's energy by sliding (> 10 % asserted; 27-45 % over
+    seeds 1-6, scripts/friction_study_2d.py), energy that is then not spent on plastic work: the
+    final compact deformation is smaller with friction (ratio < 0.8 asserted; 0.62-0.74 over seeds
+    1-6 with either model). Adhesion does work on the closing contacts (adhesionWork < 0), which adds
+    to the plastic work: the final compact deformation is larger with adhesion (1.02-1.15 over seeds
+    1-6; only the sign is asserted). The thesis reports more compact deformation with friction (Fig
+    4.10b): neither model reproduces that (README, 'Friction models against Fig 4.10')."""
     runs = {}
-    for fr, ad in ((False, False), (True, False), (False, True)):
-        h, s, e, summary = assembly2d.run(params(case="random", friction=fr, adhesion=ad, vtkInterval=0.0))
-        runs[fr, ad] = (h, summary)
-    base = runs[False, False][1]["final_compact_deformation_m"]
-    h, fric = runs[True, False]
-    assert fric["energies_final_J"]["frictionDissipation"] > 0.1 * h["e0"]
-    assert fric["final_compact_deformation_m"] < 0.9 * base
-    h, adh = runs[False, True]
+    for key, kw in (("none", dict(friction=False)), ("sliding", dict(friction=True, frictionModel="sliding")),
+                    ("spring", dict(friction=True, frictionModel="spring")), ("adhesion", dict(friction=False, adhesion=True))):
+        h, s, e, summary = assembly2d.run(params(case="random", vtkInterval=0.0, **kw))
+        runs[key] = (h, summary)
+    base = runs["none"][1]["final_compact_deformation_m"]
+    for model in ("sliding", "spring"):
+        h, fric = runs[model]
+        assert fric["energies_final_J"]["frictionDissipation"] > 0.1 * h["e0"]
+        assert fric["final_compact_deformation_m"] < 0.8 * base
+    h, adh = runs["adhesion"]
     assert adh["energies_final_J"]["adhesionWork"] < 0
     assert adh["final_compact_deformation_m"] > base
 

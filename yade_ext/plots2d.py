@@ -190,7 +190,7 @@ def friction_models(path, rows, curves, summary, seed):
             vals = [by[(c, s)][key] / by[(base, s)][key] for (cc, s) in by if cc == c and (base, s) in by]
             ax.plot(np.full(len(vals), i + (j - 0.5) * 0.38), vals, "k.", ms=4)
     ax.axhline(1, color="k", lw=0.8)
-    ax.set_xticks(x, [f"{c}\n/ {summary[c]['compact_P3_m_ratio']['baseline']}" for c in cfgs], fontsize=7)
+    ax.set_xticks(x, [f"{c}\n/ {summary[c]['compact_P3_m_ratio']['baseline']}" for c in cfgs], fontsize=7, rotation=20, ha="right")
     ax.set(ylabel="compact deformation ratio", title="(b) effect on the compact deformation (dots: seeds)")
     ax.legend(fontsize=8)
     ax = axes[2]
