@@ -15,8 +15,10 @@ ROOT = Path(__file__).resolve().parent.parent
 TWO_THREAD_SELECTION = "energy_balance or work_on_the_contact or adhesion_work_across or regression"
 
 
-def _env(threads):
+def _env(threads, budget_off=False):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), YADE_EXT_TEST_THREADS=str(threads))
+    if budget_off:
+        env["YADE_EXT_MIN_BODIES_PER_THREAD"] = "0"  # small test scenes really run with 2 threads
     env.pop("PYTEST_ADDOPTS", None)
     return env
 
@@ -76,7 +78,7 @@ def test_energy_balance_and_regression_tests_pass_with_two_threads():
     """Re-run the energy-balance, energy-audit and fast regression tests in a process with 2 threads."""
     r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-x", str(ROOT / "tests"),
                         "-k", TWO_THREAD_SELECTION, "--deselect", "tests/test_threads.py"],
-                       cwd=ROOT, env=_env(2), capture_output=True, text=True, timeout=900)
+                       cwd=ROOT, env=_env(2, budget_off=True), capture_output=True, text=True, timeout=900)
     tail = (r.stdout + r.stderr)[-4000:]
     assert r.returncode == 0, tail
     assert " passed" in tail

@@ -26,8 +26,11 @@ def contact_law_functors():
     return geoms, physs, laws
 
 
+import os
+
 #: Bodies per OpenMP thread below which a thread does not pay (ThreadBudget; benchmarks/bench_threads.py).
-MIN_BODIES_PER_THREAD = 500
+#: YADE_EXT_MIN_BODIES_PER_THREAD overrides it (0: every requested thread, as the 2-thread tests do).
+MIN_BODIES_PER_THREAD = int(os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD", "300"))
 
 
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
