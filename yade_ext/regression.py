@@ -75,11 +75,23 @@ def reference_runs(name):
     return out
 
 
-def compare_run(name, desc, summary, series, rtol=1e-6):
+#: Tolerance against the (1-thread) references for deterministic single-thread runs...
+RTOL = 1e-6
+#: ... and with several OpenMP threads, where the forces on a body are summed in another order:
+#: round-off differences that the 2D random assemblies amplify (9e-6 observed on random_small
+#: with 2 threads; chains and lattices agree to 1e-6).
+THREADS_RTOL = 1e-4
+
+
+def compare_run(name, desc, summary, series, rtol=None):
     """Compare a new run with its reference; raises AssertionError naming the first differing item.
     Scalars within rtol; downsampled series within rtol of their range; the energy balance error
-    only has to stay below 1e-4 (it is a round-off-level number)."""
+    only has to stay below 1e-4 (it is a round-off-level number). Default rtol: RTOL with one
+    OpenMP thread, THREADS_RTOL with more."""
     from numpy.testing import assert_allclose
+    if rtol is None:
+        from yade import O
+        rtol = RTOL if O.numThreads == 1 else THREADS_RTOL
     cfg = scenarios()[name]
     ref_summary, ref_series = load(name, desc)
 
