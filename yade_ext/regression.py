@@ -80,8 +80,12 @@ RTOL = 1e-6
 #: ... and with several OpenMP threads, where the forces on a body are summed in another order:
 #: round-off differences that the 2D random assemblies amplify (with 2 threads on random_small:
 #: 9e-6 on the compact deformation, 9e-4 on the final hammer velocity, which is near zero there,
-#: 0.0073 of the 5 m/s impact; chains and lattices agree to 1e-6).
-THREADS_RTOL = 2e-3
+#: 0.0073 of the 5 m/s impact, and runs with 2 threads are not bitwise repeatable; chains and
+#: lattices agree to 1e-6).
+THREADS_RTOL = 5e-3
+#: Series with several threads, relative to their range: an impulsive wall-force sample can move
+#: by one step (1.6e-3 of the range observed on random_small).
+THREADS_SERIES_RTOL = 1e-2
 
 
 def compare_run(name, desc, summary, series, rtol=None):
@@ -90,9 +94,10 @@ def compare_run(name, desc, summary, series, rtol=None):
     only has to stay below 1e-4 (it is a round-off-level number). Default rtol: RTOL with one
     OpenMP thread, THREADS_RTOL with more."""
     from numpy.testing import assert_allclose
+    series_rtol = rtol
     if rtol is None:
         from yade import O
-        rtol = RTOL if O.numThreads == 1 else THREADS_RTOL
+        rtol, series_rtol = (RTOL, RTOL) if O.numThreads == 1 else (THREADS_RTOL, THREADS_SERIES_RTOL)
     cfg = scenarios()[name]
     ref_summary, ref_series = load(name, desc)
 
@@ -118,7 +123,7 @@ def compare_run(name, desc, summary, series, rtol=None):
     new = downsample(series, cfg["series_keys"])
     for k, v in ref_series.items():
         scale = np.max(np.abs(v)) or 1.0
-        assert_allclose(new[k], v, rtol=0, atol=rtol * scale, err_msg=f"{desc}: series {k}")
+        assert_allclose(new[k], v, rtol=0, atol=series_rtol * scale, err_msg=f"{desc}: series {k}")
 
 
 def run_and_compare(name, desc, **overrides):
