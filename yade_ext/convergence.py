@@ -6,6 +6,15 @@ import types
 import numpy as np
 
 FACTORS = (0.005, 0.01, 0.02, 0.05, 0.1, 0.2)
+#: Relative change of the impact velocity of the sensitivity run (smallest factor): quantities of
+#: chaotic runs (many-particle rearrangement, repeated impacts) change by far more than a time-step
+#: truncation error under such a perturbation; they cannot converge pointwise.
+PERTURBATION = 1e-9
+#: A quantity is "chaotic" when the perturbation changes it by more than this...
+CHAOTIC_ABOVE = 1e-4
+#: ... and a factor is then acceptable for it when its deviation is at most this many times the
+#: perturbation's (or within QUANTITY_RTOL).
+CHAOS_MARGIN = 2.0
 #: A factor is acceptable when every quantity is within this of the smallest factor's run...
 QUANTITY_RTOL = 5e-3
 #: ... and every energy balance within this.
@@ -43,11 +52,15 @@ def cases():
     return out
 
 
-def run_case(name, factor):
+def run_case(name, factor, perturb=False):
     """One run; returns dict(quantities, energy_balance_rel_error, steps, wall_clock_s) or
-    dict(refused=message) when the factor exceeds the stability limit."""
+    dict(refused=message) when the factor exceeds the stability limit. ``perturb``: the impact
+    velocity times (1 + PERTURBATION)."""
     module, overrides, extract = cases()[name]
     p = _namespace(module, timestepFactor=factor, **overrides)
+    if perturb:
+        key = next(k for k in ("impactVelocity", "hammerVelocity") if hasattr(p, k))
+        setattr(p, key, getattr(p, key) * (1 + PERTURBATION))
     try:
         result = module.run(p)
     except ValueError as e:
@@ -80,10 +93,26 @@ def deviations(results):
     return out
 
 
-def recommend(results, rtol=QUANTITY_RTOL, energy_tol=ENERGY_TOL):
+def sensitivity(results, perturbed):
+    """{case: {quantity: relative change caused by the perturbed impact velocity at the smallest factor}}."""
+    out = {}
+    for name, r in perturbed.items():
+        ref = results[name][min(results[name])]["quantities"]
+        out[name] = {q: (abs(v - ref[q]) / abs(ref[q]) if (v is not None and ref.get(q)) else 0.0) for q, v in r["quantities"].items()}
+    return out
+
+
+def tolerances(sens, rtol=QUANTITY_RTOL):
+    """{case: {quantity: allowed deviation}}: rtol, or CHAOS_MARGIN x the perturbation's change for
+    a chaotic quantity."""
+    return {c: {q: max(rtol, CHAOS_MARGIN * v) if v > CHAOTIC_ABOVE else rtol for q, v in d.items()} for c, d in sens.items()}
+
+
+def recommend(results, rtol=QUANTITY_RTOL, energy_tol=ENERGY_TOL, allowed=None):
     """Largest factor such that, for every case, it and every smaller factor were accepted (not
-    refused), every quantity is within rtol of the smallest factor's run (a quantity that becomes
-    None counts as a failure), and every energy balance is within energy_tol."""
+    refused), every quantity is within its allowed deviation from the smallest factor's run (rtol,
+    or ``allowed[case][quantity]``; a quantity that becomes None counts as a failure), and every
+    energy balance is within energy_tol."""
     dev = deviations(results)
     factors = sorted({f for r in results.values() for f in r})
     best = None
@@ -94,7 +123,8 @@ def recommend(results, rtol=QUANTITY_RTOL, energy_tol=ENERGY_TOL):
             if r is None or "refused" in r or r["energy_balance_rel_error"] > energy_tol:
                 good = False
                 break
-            if any(v is None or v > rtol for v in dev[name][f].values()):
+            tol = (allowed or {}).get(name, {})
+            if any(v is None or v > tol.get(q, rtol) for q, v in dev[name][f].items()):
                 good = False
                 break
         if not good:
