@@ -19,7 +19,8 @@ from yade_ext import regression
 
 NAME = "assembly_2d"
 FAST = ("hex_small", "random_small")
-FULL = ("hex", "random", "random_friction", "random_adhesion", "random_friction_adhesion", "nonhomog")
+FULL = ("hex", "random", "random_friction", "random_adhesion", "random_friction_adhesion", "random_friction_spring",
+        "random_friction_adhesion_spring", "nonhomog")
 
 
 def run_and_compare(desc):

@@ -11,8 +11,13 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 #: Tests that run again with 2 threads: every energy balance, the prescribed-path audits and the
-#: fast regression subset (compared with the 1-thread references: see regression.THREADS_RTOL).
-TWO_THREAD_SELECTION = "energy_balance or work_on_the_contact or adhesion_work_across or regression"
+#: fast regression subset (compared with the 1-thread references within regression.THREADS_RTOL),
+#: except random_small: a small random assembly under friction is chaotic, and the different order
+#: in which 2 threads sum the forces on a body (not even repeatable from run to run) moves its
+#: outcome beyond any tolerance that would still test something (3.5 % seen on its near-zero final
+#: hammer velocity); its energy balance is checked with 2 threads like every other.
+TWO_THREAD_SELECTION = ("energy_balance or work_on_the_contact or adhesion_work_across or "
+                        "(regression and not random_small)")
 
 
 def _env(threads, budget_off=False):
