@@ -25,7 +25,8 @@ __version__ = "0.1.0"
 ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")
 
 _SUBMODULES = ("analysis", "builders", "compare", "energy", "engines", "loading_path", "materials", "output", "params",
-               "plots", "recorders", "regression", "runner", "scenarios", "timestep", "packing2d", "plots2d")
+               "plots", "recorders", "regression", "runner", "scenarios", "timestep", "packing2d", "plots2d", "dies",
+               "packing3d", "plots3d")
 
 
 def __getattr__(name):

@@ -125,3 +125,51 @@ def mass_from_compaction_energy(energy_J_per_g, powder_mass_kg, velocity):
     if not velocity != 0:
         raise ValueError("impactVelocity must be non-zero")
     return 2.0 * energy_J_per_g * powder_mass_kg * 1e3 / velocity ** 2
+
+
+def add_faced_element(face, direction, mass, material, half_extents, axis=0, curved_radius=None, mask_flat=1, mask_curved=1,
+                      velocity=0.0):
+    """A rigid loading element moving along ``axis`` only (no rotation), of mass ``mass`` [kg]: a Box
+    of ``half_extents`` whose flat face lies in the plane coordinate[axis] = ``face`` and points to
+    ``direction`` (+1: to +axis, the element behind it), and, if ``curved_radius`` is given, a sphere
+    member of that radius whose pole is the box's opposite face: the element's struck face is then
+    curved (R0 = curved_radius against a flat striker), as the loading elements of Paper C. The two
+    members form a clump; ``mask_flat``/``mask_curved`` (groupMask) let each face meet only its own
+    neighbours. Returns dict(id=the body that moves (clump or box), flat=box id, curved=sphere id
+    or None, back=coordinate[axis] of the struck face's pole)."""
+    from yade import O, utils
+    if not mass > 0:
+        raise ValueError(f"loading element: mass={mass} must be > 0")
+    if axis not in (0, 1, 2):
+        raise ValueError(f"loading element: axis={axis} must be 0, 1 or 2")
+    if direction not in (-1, 1):
+        raise ValueError(f"loading element: direction={direction} must be +1 or -1")
+    ext = [float(e) for e in half_extents]
+    centre = [0.0, 0.0, 0.0]
+    centre[axis] = face - direction * ext[axis]
+    back = face - direction * 2 * ext[axis]
+    box = utils.box(tuple(centre), tuple(ext), material=material, fixed=False)
+    box.groupMask = mask_flat
+    blocked = "".join(c for c in "xyz" if c != "xyz"[axis]) + "XYZ"
+    vel = [0.0, 0.0, 0.0]
+    vel[axis] = velocity
+    if curved_radius is None:
+        box.state.mass = mass
+        box.state.inertia = (1, 1, 1)  # rotations are blocked; a positive value keeps NewtonIntegrator happy
+        box.state.blockedDOFs = blocked
+        box.state.vel = tuple(vel)
+        bid = O.bodies.append(box)
+        return dict(id=bid, flat=bid, curved=None, back=back)
+    if not curved_radius > 0:
+        raise ValueError(f"loading element: curved_radius={curved_radius} must be > 0")
+    sc = [0.0, 0.0, 0.0]
+    sc[axis] = back + direction * curved_radius  # its surface reaches the back face at the pole, the rest is inside/ahead
+    sph = utils.sphere(tuple(sc), curved_radius, material=material)
+    sph.groupMask = mask_curved
+    clump_id, (box_id, sph_id) = O.bodies.appendClumped([box, sph])
+    c = O.bodies[clump_id]
+    c.state.mass = mass
+    c.state.inertia = (1, 1, 1)
+    c.state.blockedDOFs = blocked
+    c.state.vel = tuple(vel)
+    return dict(id=clump_id, flat=box_id, curved=sph_id, back=back)

@@ -42,7 +42,7 @@ def load(scenario, description):
 
 
 #: Scenario modules of the package; each defines DEFAULTS, run(p) and REFERENCES (see below).
-SCENARIO_MODULES = ("chain", "piston_die", "assembly2d")
+SCENARIO_MODULES = ("chain", "piston_die", "assembly2d", "die3d")
 
 
 def scenarios():

@@ -1,0 +1,128 @@
+"""Benchmark of the 3D die compaction (yade_ext.scenarios.die3d): steps/s and µs per particle-step
+of the quasi-static and impact scenes with 1 and 2 OpenMP threads, where the time goes
+(O.timingEnabled per engine: collider, InteractionLoop, NewtonIntegrator, recorder, the per-step
+punch-work PyRunner; plus the Python state sampling of the run loop), our law against YADE's
+Hertz-Mindlin on the same scene, and the peak resident memory.
+
+    bin/yade -n -x benchmarks/bench_die3d.py [nParticles=3000] [steps=3000] [threads='1,2']
+
+Each thread count runs in its own ``bin/yade -n -jN`` process (YADE fixes the thread count at
+start; the script re-launches itself with ``worker=N``). A worker: (1) the fill of the scenario's
+defaults with ``nParticles`` (from the cache if present, else it is made and cached first, not
+timed); (2) the quasi-static scene: ``steps`` steps after 200 warm-up steps, per-engine times;
+(3) the impact scene likewise (the hammer strikes during the measured steps); (4) the
+quasi-static scene with Ip2_FrictMat_FrictMat_MindlinPhys + Law2_ScGeom_MindlinPhys_Mindlin in
+place of our Ip2/Law2 (same geometry, collider, integrator, recorder; our materials are FrictMats),
+alternating with ours ``repeats`` times, best of each; (5) the cost of one Python state sample
+(density, overlaps, slice stresses) times the samples per step of each mode. The parent prints
+the projected time of ``qs_cylinder`` to relative density 0.85 (goal <= 10 min) and of one impact
+stroke of ``strokeSteps`` steps (goal <= 5 min) from the measured step rates. Not a test: numbers only.
+"""
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+import types
+from pathlib import Path
+
+import yade_ext
+from yade import O
+from yade_ext import engines, params
+from yade_ext.scenarios import die3d
+
+ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
+SCRIPT = ROOT / "benchmarks" / "bench_die3d.py"
+
+b = params.read_params(dict(nParticles=3000, steps=3000, repeats=2, threads="1,2", strokeSteps=60000, worker=0))
+
+
+def scenario(**kw):
+    return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, **kw))
+
+
+def timed(p, steps, functors=None):
+    """(seconds per step, {engine: seconds per step}) over ``steps`` steps of the scene of ``p``."""
+    fr = die3d.fill(p)
+    h = die3d.build(p, fr)
+    if functors is not None:
+        O.engines = engines.standard_engines(extra=[h["series"].engine, h["work"].runner], functors=functors)
+    O.run(200, True)
+    O.timingEnabled = True
+    for e in O.engines:
+        e.execTime = 0
+    t0 = time.perf_counter()
+    O.run(steps, True)
+    wall = (time.perf_counter() - t0) / steps
+    prof = {f"{i}:{e.__class__.__name__}": e.execTime * 1e-9 / steps for i, e in enumerate(O.engines)}
+    O.timingEnabled = False
+    comp = die3d.Compaction(p, h)
+    t1 = time.perf_counter()
+    for _ in range(5):
+        comp.sample()
+    sample_cost = (time.perf_counter() - t1) / 5
+    return wall, prof, sample_cost / comp.chunk, len(h["ids"]), O.dt, sum(1 for i in O.interactions if i.isReal)
+
+
+if b.worker:
+    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
+                              Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
+    out = dict(threads=O.numThreads)
+    qs, imp = scenario(), scenario(mode="impact")
+    t_fill = time.perf_counter()
+    fr = die3d.fill(qs)
+    out["fill"] = dict(cached=fr["cached"], wall_s=time.perf_counter() - t_fill, steps=fr["steps"],
+                       density=float(fr["radii"].size and (4 / 3 * 3.141592653589793 * (fr["radii"] ** 3).sum()) / (fr["area"] * fr["top"])),
+                       top=fr["top"])
+    for name, p in (("quasistatic", qs), ("impact", imp)):
+        wall, prof, py, n, dt, contacts = timed(p, b.steps)
+        out[name] = dict(s_per_step=wall, profile=prof, python_sampling_s_per_step=py, n=n, dt=dt, contacts=contacts)
+    mindlin = ([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
+               [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+    ours, theirs = [], []
+    for _ in range(b.repeats):
+        ours.append(timed(qs, b.steps)[0])
+        theirs.append(timed(qs, b.steps, functors=mindlin)[0])
+    out["law_vs_mindlin"] = dict(ours=min(ours), mindlin=min(theirs))
+    out["peak_rss_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print("BENCH " + json.dumps(out))
+else:
+    results = {}
+    for n in [int(x) for x in str(b.threads).split(",")]:
+        env = dict(os.environ, OMP_NUM_THREADS=str(n))
+        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", f"-j{n}", "-x", str(SCRIPT), f"worker={n}", f"nParticles={b.nParticles}",
+                            f"steps={b.steps}", f"repeats={b.repeats}"], env=env, capture_output=True, text=True)
+        lines = [ln for ln in r.stdout.splitlines() if ln.startswith("BENCH ")]
+        if r.returncode != 0 or not lines:
+            sys.exit(f"worker with {n} thread(s) failed:\n{r.stdout}\n{r.stderr}")
+        res = results[n] = json.loads(lines[-1][6:])
+        f = res["fill"]
+        fill_text = "cached" if f["cached"] else f"made in {f['wall_s']:.0f} s"
+        print(f"{n} thread(s) (O.numThreads={res['threads']}), fill {fill_text} (relative density {f['density']:.3f}), "
+              f"peak RSS {res['peak_rss_MB']:.0f} MB")
+        for mode in ("quasistatic", "impact"):
+            m = res[mode]
+            print(f"  {mode:11s}: {1 / m['s_per_step']:7.1f} steps/s, {m['s_per_step'] / m['n'] * 1e6:6.3f} µs per particle-step "
+                  f"({m['n']} particles, {m['contacts']} contacts, dt {m['dt']:.3e} s)")
+            for k, v in m["profile"].items():
+                print(f"      {k:45s} {v * 1e6:9.1f} µs/step ({100 * v / m['s_per_step']:5.1f} %)")
+            print(f"      {'Python state sampling (per step, amortised)':45s} {m['python_sampling_s_per_step'] * 1e6:9.1f} µs/step "
+                  f"({100 * m['python_sampling_s_per_step'] / m['s_per_step']:5.1f} %)")
+        lm = res["law_vs_mindlin"]
+        print(f"  our law {lm['ours'] * 1e6:.0f} µs/step, Hertz-Mindlin {lm['mindlin'] * 1e6:.0f} µs/step: ratio "
+              f"{lm['ours'] / lm['mindlin']:.3f} (goal <= 1.05)")
+        qsm = res["quasistatic"]
+        p = die3d.DEFAULTS
+        # steps of qs_cylinder: the punch travels H_fill (1 - D_fill / 0.85) at punchSpeed, then about 5 % of that back
+        travel = f["top"] * (1 - f["density"] / p["targetDensity"])
+        steps_qs = 1.05 * travel / (p["punchSpeed"] * qsm["dt"])
+        per = qsm["s_per_step"] + qsm["python_sampling_s_per_step"]
+        print(f"  projected qs_cylinder to {p['targetDensity']}: {steps_qs:.0f} steps, {steps_qs * per / 60:.1f} min (goal <= 10 min)")
+        im = res["impact"]
+        print(f"  projected impact stroke of {b.strokeSteps} steps: "
+              f"{b.strokeSteps * (im['s_per_step'] + im['python_sampling_s_per_step']) / 60:.1f} min (goal <= 5 min)")
+    if 1 in results and 2 in results:
+        for mode in ("quasistatic", "impact"):
+            print(f"speed-up 2 threads / 1 thread ({mode}): "
+                  f"{results[1][mode]['s_per_step'] / results[2][mode]['s_per_step']:.2f}")

@@ -1,0 +1,192 @@
+"""3D die compaction (issue 11): die geometry, density measure, containment, statics, energy,
+rate independence and P(D) against an affine estimate. Small packings (100-250 particles in dies
+of radius 4-5 R); the settled fills are cached in out/die_3d/.fill_cache like the scenario's."""
+import math
+import types
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from yade_ext import dies, materials, packing3d
+from yade_ext.scenarios import die3d
+
+R = 50e-6
+
+
+def params(**kw):
+    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
+    p.update(kw)
+    return types.SimpleNamespace(**p)
+
+
+SMALL = dict(nParticles=200, dieRadius=5.0)
+SMALL_GEAR = dict(nParticles=250, die="gear", gearRootRadius=5.0, gearTipRadius=7.0, gearTeeth=8)
+
+
+# --- geometry -----------------------------------------------------------------------------------
+
+def test_gear_die_written_as_stl_and_read_by_ymport_has_the_profiles_area(tmp_path):
+    """The package's gear (12 teeth) written as ASCII STL and read back with YADE's ymport.stl: the
+    cross-section from the mesh (volume / height) and the recovered profile's shoelace area both
+    equal the generating profile's area (1e-6: the STL reader stores floats)."""
+    prof = dies.gear_profile(13 * R, 16.5 * R, 12)
+    path = dies.write_gear_stl(tmp_path / "gear.stl", 13 * R, 16.5 * R, 12, 0.0, 3 * R)
+    tris = dies.load_stl_triangles(path)
+    assert len(tris) == 4 * len(prof)  # two side triangles and two cap triangles per profile edge
+    a = dies.polygon_area(prof)
+    assert_allclose(dies.mesh_cross_section_area(tris), a, rtol=1e-6)
+    rec = dies.profile_from_triangles(tris)
+    assert len(rec) == len(prof)
+    assert_allclose(dies.polygon_area(rec), a, rtol=1e-6)
+
+
+def test_tall_wall_triangles_cover_the_faces():
+    """Each side face is one triangle whose base is the face's top edge and which, at z_bottom,
+    covers the face but for slivers of taper/2 of its width at each end."""
+    prof = dies.regular_polygon(15 * R, 48)
+    tris = dies.wall_triangles(prof, 0.0, 40 * R, taper=0.005)
+    for k, t in enumerate(tris):
+        a, b = prof[k], prof[(k + 1) % len(prof)]
+        assert_allclose(t[0, :2], a, atol=1e-15) and assert_allclose(t[2, :2], b, atol=1e-15)
+        depth = 40 * R * (1 / 0.005 - 1)
+        assert_allclose(t[1, 2], -depth, rtol=1e-12)
+        width_at_bottom = np.linalg.norm(b - a) * depth / (depth + 40 * R)
+        assert_allclose(width_at_bottom, (1 - 0.005) * np.linalg.norm(b - a), rtol=1e-12)
+
+
+def test_relative_density_of_a_cubic_lattice_block_in_a_square_die():
+    """4 x 4 x 3 touching spheres on a cubic lattice in a square die of side 8 R (facets, from an STL
+    file read by ymport.stl) between punches touching the block: relative density pi/6 (1e-6, the
+    STL's float precision)."""
+    from yade import O
+    c = packing3d.cubic_block(4, 4, 3, R, origin=(-4 * R, -4 * R, 0.0))
+    prof = dies.square(4 * R)
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory() as d:
+        path = dies.write_ascii_stl(Path(d) / "square.stl", dies.prism_triangles(prof, 0.0, R))
+        tris = dies.load_stl_triangles(path)
+    area = dies.mesh_cross_section_area(tris)
+    fr = die3d.fill_from_positions(c, np.full(len(c), R), ["aluminium"] * len(c), dies.profile_from_triangles(tris), area, tris)
+    p = params(die="square", dieRadius=4.0, nParticles=len(c))
+    h = die3d.build(p, fr)
+    comp = die3d.Compaction(p, h)
+    assert_allclose(comp.density(), math.pi / 6, rtol=1e-6)
+    zu, zl = comp.gap()
+    assert_allclose([zl, zu], [0.0, 6 * R], atol=1e-15)
+    assert len(h["facets"]) == 4 and O.bodies[h["facets"][0]].shape is not None
+
+
+# --- filling ------------------------------------------------------------------------------------
+
+def test_fill_is_settled_without_plastic_contacts_and_cached():
+    """The settled fill: all particles inside the die, none overlapping another or the wall by more
+    than 1e-3 R (elastic fill contacts, relaxed with gravity off), at a random-packing density below
+    random close packing (0.64) and above 0.40 (in a die of radius 5 R the wall layer and the rough top
+    lower the apparent density: 0.441 here); a second call returns the cached positions."""
+    p = params(**SMALL)
+    fr = die3d.fill(p)
+    fr2 = die3d.fill(p)
+    assert fr2["cached"] and np.array_equal(fr["centres"], fr2["centres"])
+    c, r = fr["centres"], fr["radii"]
+    d = np.linalg.norm(c[:, None] - c[None], axis=-1) - (r[:, None] + r[None])
+    np.fill_diagonal(d, np.inf)
+    assert d.min() > -1e-3 * R
+    assert (dies.signed_distance(c[:, :2], fr["profile"]) - r).min() > -1e-3 * R
+    assert (c[:, 2] - r).min() > -1e-3 * R
+    D = r.size * 4 / 3 * math.pi * R ** 3 / (fr["area"] * fr["top"])
+    assert 0.40 < D < 0.64
+
+
+# --- containment --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kw", [SMALL, SMALL_GEAR], ids=["cylinder", "gear"])
+def test_no_particle_leaves_the_die(kw):
+    """Pressed to relative density 0.75 (quasi-static), every particle stays inside the die's
+    profile and between the punch faces, up to an overlap of 0.1 R; the largest overlap is
+    reported in the summary."""
+    from yade import O
+    p = params(**kw, targetDensity=0.75, punchSpeed=2.0, unload=False)
+    h, s, e, summary = die3d.run(p)
+    assert summary["final_relative_density"] >= 0.75
+    pos = np.array([tuple(O.bodies[i].state.pos) for i in h["ids"]])
+    r = h["radii"]
+    zu, zl = s["z_upper"][-1], s["z_lower"][-1]
+    assert (dies.signed_distance(pos[:, :2], h["profile"]) - r).min() > -0.1 * R
+    assert (pos[:, 2] - r).min() > zl - 0.1 * R and (pos[:, 2] + r).max() < zu + 0.1 * R
+
+
+# --- statics ------------------------------------------------------------------------------------
+
+def _held_at_rest(p, density):
+    """Press to ``density``, hold the upper punch, damp the particles to rest (test only)."""
+    from yade import O
+    from yade_ext import engines
+    h = die3d.build(p)
+    comp = die3d.Compaction(p, h)
+    while comp.density() < density:
+        O.run(500, True)
+    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
+    newton.damping = 0.8
+    for _ in range(200):
+        O.run(2000, True)
+        vmax = max(O.bodies[i].state.vel.norm() for i in h["ids"])
+        if vmax < 1e-7:
+            break
+    assert vmax < 1e-7, f"not at rest: {vmax} m/s"
+    return h, comp
+
+
+@pytest.mark.parametrize("frictionless", [False, True])
+def test_static_balance_under_a_held_upper_punch(frictionless):
+    """At rest under a held punch, the forces on the compact balance: upper punch force = lower punch
+    force + axial die-wall force (1e-6 of the upper force); with frictionless walls the die carries
+    nothing axially and upper = lower. With friction the wall carries a measurable share."""
+    kw = dict(SMALL, punchSpeed=2.0)
+    if frictionless:
+        kw.update(friction=False, wallFriction=0.0)
+    h, comp = _held_at_rest(params(**kw), 0.70)
+    f_up, f_low, f_die = comp.forces()
+    assert f_up > 0
+    assert abs(f_up - f_low - f_die) < 1e-6 * f_up
+    if frictionless:
+        assert abs(f_die) < 1e-6 * f_up
+    else:
+        assert f_die > 0.01 * f_up
+
+
+# --- energy -------------------------------------------------------------------------------------
+
+def test_energy_balance_of_a_frictionless_impact():
+    """Hammer impact on the upper punch (stroke, rest with held punch, unloading): kinetic at the
+    force step + contact energies = initial + hammer input + punch work - removed kinetic energy,
+    within 1e-4 of the input."""
+    p = params(**SMALL, mode="impact", friction=False, wallFriction=0.0, compactionEnergy=2.0, restTime=2e-6)
+    h, s, e, summary = die3d.run(p)
+    assert summary["final_relative_density"] > summary["fill_relative_density"] + 0.02
+    assert summary["energies_final_J"]["plasticDissipation"] > 0.3 * summary["energy_input_J"]
+    assert summary["energy_balance_rel_error"] < 1e-4
+
+
+def test_energy_balance_of_an_impact_with_friction_is_approximate():
+    """With friction the tangential spring's stored energy |Ft|^2/2ks is not the work done on it
+    (its stiffness changes with the contact radius), as in the 2D assemblies: the balance holds to
+    1e-2 while friction dissipates more than 1 % of the input."""
+    p = params(**SMALL, mode="impact", compactionEnergy=2.0, restTime=2e-6)
+    h, s, e, summary = die3d.run(p)
+    assert summary["energies_final_J"]["frictionDissipation"] > 1e-2 * summary["energy_input_J"]
+    assert summary["energy_balance_rel_error"] < 1e-2
+
+
+# --- bad input ----------------------------------------------------------------------------------
+
+def test_bad_parameters_are_named():
+    for kw, msg in [(dict(mode="fast"), "mode"), (dict(die="hexagon"), "die"), (dict(dieMesh="x"), "dieMesh"),
+                    (dict(nParticles=0), "nParticles"), (dict(targetDensity=1.2), "targetDensity"),
+                    (dict(punchSpeed=0.0), "punchSpeed"), (dict(strokes=0), "strokes"), (dict(assists=-1), "assists"),
+                    (dict(timestepFactor=0.0), "timestepFactor"), (dict(fillDamping=1.0), "fillDamping"),
+                    (dict(wallFriction=-0.1), "wallFriction"), (dict(seed=-1), "seed"), (dict(dieStl="/nonexistent.stl"), "dieStl")]:
+        with pytest.raises(ValueError, match=msg):
+            die3d.build(params(**kw))
