@@ -62,6 +62,7 @@ kinematic punches (accumulated every step) - the kinetic energy removed when hol
 import hashlib
 import json
 import math
+import os
 import time
 
 import numpy as np
@@ -139,9 +140,9 @@ DEFAULTS = dict(
 #: ``tables`` when they are to be stored (then tests/test_regression_die3d.py's FULL list must name them).
 REFERENCES = dict(
     name="die_3d", tables=[],
-    extra={"qs_small": dict(nParticles=200, dieRadius=5.0, targetDensity=0.70, punchSpeed=2.0, quiet=True, vtkSnapshots=False),
-           "impact_small": dict(mode="impact", nParticles=200, dieRadius=5.0, compactionEnergy=2.0, quiet=True, vtkSnapshots=False,
-                                restTime=2e-6)},
+    extra={"qs_small": dict(nParticles=60, dieRadius=3.0, targetDensity=0.62, punchSpeed=5.0, quiet=True, vtkSnapshots=False),
+           "impact_small": dict(mode="impact", nParticles=60, dieRadius=3.0, compactionEnergy=1.0, quiet=True, vtkSnapshots=False,
+                                restTime=1e-6)},
     summary_keys=["n_particles", "fill_relative_density", "final_relative_density", "max_upper_punch_pressure_Pa", "springback",
                   "steps", "dt_s", "pressure_at_density_Pa"],
     series_keys=["density", "upper_force", "lower_force", "die_force"])
@@ -340,7 +341,7 @@ def fill(p, progress=None):
     wall_clock = time.perf_counter() - t0
     steps = O.iter
     cache.mkdir(parents=True, exist_ok=True)
-    tmp = cache / f".fill_{key}.tmp.npz"
+    tmp = cache / f".fill_{key}.tmp-{os.getpid()}.npz"  # parallel runs never share a temporary file
     np.savez(tmp, centres=centres, radii=radii, kinds=np.array(kinds), top=top, steps=steps, wall_clock_s=wall_clock,
              unbalanced=unb, collapse_steps=collapse_steps, max_speed_after_collapse=vmax, params=json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
     tmp.replace(f)
@@ -510,8 +511,9 @@ class Compaction:
         self.p, self.h = p, h
         self.rows = []
         self.energy = recorders.EnergySeries()
-        self.e0 = energy.total_on_step()
-        self.e_in = 0.0
+        # the energy before anything moves: the hammers' kinetic energy is booked as input (e_in)
+        self.e0 = energy.total_on_step() - h["e_stroke"]
+        self.e_in = h["e_stroke"]  # the first stroke's hammer energy; later strokes add theirs
         self.e_removed = 0.0
         self.phase, self.stroke = "start", 0
         self.progress = Progress(p.progressInterval, p.quiet)
@@ -690,7 +692,6 @@ def run(p, vtk_dir=None, fill_result=None):
     iter0 = O.iter
     reached = True
     if p.mode == "quasistatic":
-        c.e_in = 0.0
         if p.targetPressure > 0:
             done = lambda: c.forces()[0] / h["area"] >= p.targetPressure  # noqa: E731
         else:
@@ -700,7 +701,6 @@ def run(p, vtk_dir=None, fill_result=None):
         if snaps:
             snaps.snapshot("loaded")
     else:
-        c.e_in = h["e_stroke"]
         for k in range(p.strokes):
             c.stroke = k + 1
             if k > 0:
@@ -807,6 +807,9 @@ def _analyse(p, h, c, info):
     final_slices = slices[-1]
     e_scale = max(c.e0 + c.e_in + max(abs(r["work"]) for r in rows), 1e-300)
     err = np.array([abs(r["energy_error"]) for r in rows]) / e_scale
+    # the last sample of every rest phase (compact at rest under held punches)
+    rest_ends = [i for i in range(len(rows)) if rows[i]["phase"].startswith("rest")
+                 and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]
     # radial rings at the end (cylinder-like dies: rings up to the largest profile radius)
     from yade import O as _O
     pos = np.array([tuple(_O.bodies[i].state.pos) for i in h["ids"]])
@@ -835,7 +838,8 @@ def _analyse(p, h, c, info):
         axial_density_std_over_mean=float(np.std(final_slices) / np.mean(final_slices)),
         final_slice_relative_density=final_slices.tolist(), final_ring_relative_density=ring_density.tolist(),
         ring_edges_m=ring_edges.tolist(),
-        energy_balance_rel_error=float(err.max()), energies_final_J=energy.energies(), punch_work_J=h["work"].work,
+        energy_balance_rel_error=float(err.max()), energy_balance_end_rel_error=float(err[-1]),
+        energy_balance_at_rest_rel_error=(float(max(err[i] for i in rest_ends)) if rest_ends else None), energies_final_J=energy.energies(), punch_work_J=h["work"].work,
         energy_input_J=c.e_in, energy_removed_J=c.e_removed,
         hammer_mass_kg=h["hammer_mass"], steps=info["steps"], dt_s=O.dt, wall_clock_s=info["wall"],
         wall_clock_total_s=info["wall_total"], steps_per_second=info["steps"] / info["wall"] if info["wall"] > 0 else None,
