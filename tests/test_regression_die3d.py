@@ -3,7 +3,7 @@
 
 Fast subset (default run): ``qs_small`` (60 particles in a die of radius 3 R, pressed at 5 m/s to
 relative density 0.62, then unloading: fill, P(D), springback) and ``impact_small`` (the same fill,
-one 1 J/g hammer stroke at 10 m/s, rest, unloading). The fill is part of the run (its
+one 0.5 J/g hammer stroke at 10 m/s, rest, unloading at 5 m/s). The fill is part of the run (its
 cache under out/die_3d/.fill_cache is keyed by every parameter it depends on, and a fill is
 deterministic on one thread, so a cached fill is the fill that would be recomputed).
 
