@@ -811,8 +811,7 @@ def _analyse(p, h, c, info):
     rest_ends = [i for i in range(len(rows)) if rows[i]["phase"].startswith("rest")
                  and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]
     # radial rings at the end (cylinder-like dies: rings up to the largest profile radius)
-    from yade import O as _O
-    pos = np.array([tuple(_O.bodies[i].state.pos) for i in h["ids"]])
+    pos = np.array([tuple(O.bodies[i].state.pos) for i in h["ids"]])
     zu, zl = c.gap()
     r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
     ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings)
