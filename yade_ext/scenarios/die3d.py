@@ -25,8 +25,10 @@ Scene (axis z, lower punch face at z = 0):
 
 Filling (:func:`fill`): a jittered loose cubic lattice (yade_ext.packing3d) collapses under a strong
 artificial gravity ``fillGravity`` with NewtonIntegrator damping ``fillDamping`` (damping only here)
-until the unbalanced force is below ``fillTolerance``; then gravity is switched off and the packing is
-damped to rest (every particle slower than 1e-4 m/s). The fill runs with an elastic copy of the
+until the unbalanced force is below ``fillTolerance`` and the mean particle speed below 1 % of
+sqrt(fillGravity R) (particles still falling carry no contact force); then ``fillQuenchChunks``
+chunks of 500 steps of static relaxation (velocities zeroed after each) under gravity and as many
+with gravity off, so that the packing ends at rest with unloaded contacts. The fill runs with an elastic copy of the
 materials (yield stress 1e12 Pa), and the compaction scene is then built new from the settled
 positions with the real materials: every compaction contact starts virgin, at the elastic
 overlap of the fill, so "contacts at fill speeds stay elastic" holds by construction. Time step of
@@ -75,7 +77,7 @@ DENSITY_KEYS = ("0.65", "0.70", "0.75", "0.80", "0.85")
 # collision masks (groupMask): particles meet everything below 16; loading elements meet only their neighbours
 PARTICLE_MASK, UPPER_MASK, LOWER_MASK, DIE_MASK = 15, 2, 4, 8
 FIRST_ELEMENT_BIT = 16
-FILL_VERSION = 1  # bump when the fill algorithm changes (invalidates the cache)
+FILL_VERSION = 2  # bump when the fill algorithm changes (invalidates the cache)
 
 DEFAULTS = dict(
     mode="quasistatic",        # 'quasistatic' or 'impact'
@@ -311,9 +313,14 @@ def fill(p, progress=None):
         if O.time < t_fall:
             continue
         unb = utils.unbalancedForce()
+        # particles still falling have no contact force, so the unbalanced force alone ends the collapse
+        # too early (a loose top): the mean speed must also be small against the free-fall speed over R
+        v_mean = sum(O.bodies[i].state.vel.norm() for i in ids) / len(ids)
+        v_tol = 0.01 * math.sqrt(p.fillGravity * R)
         if progress:
-            progress("filling (collapse)", f"unbalanced force {unb:.3f} / {p.fillTolerance}", O.iter, p.fillMaxSteps)
-        if unb < p.fillTolerance:
+            progress("filling (collapse)", f"unbalanced force {unb:.3f} / {p.fillTolerance}, mean speed {v_mean:.2e} / "
+                     f"{v_tol:.2e} m/s", O.iter, p.fillMaxSteps)
+        if unb < p.fillTolerance and v_mean < v_tol:
             break
     collapse_steps = O.iter
     vmax = max(O.bodies[i].state.vel.norm() for i in ids)
