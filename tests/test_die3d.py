@@ -83,9 +83,10 @@ def test_relative_density_of_a_cubic_lattice_block_in_a_square_die():
 def test_fill_is_settled_without_plastic_contacts_and_cached():
     """The settled fill: all particles inside the die, none overlapping another or the wall by more
     than 1e-3 R (elastic fill contacts, relaxed with gravity off), at a random-packing density below
-    random close packing (0.64) and above 0.40 (in a die of radius 5 R the wall layer and the rough top
-    lower the apparent density: 0.441 here); a second call returns the cached positions."""
-    p = params(**SMALL)
+    random close packing (0.64) and above 0.40 (in a narrow die the wall layer and the rough top
+    lower the apparent density: 0.458 for these 100 particles in a die of radius 4 R); a second call
+    returns the cached positions (the same fill as the static and containment tests')."""
+    p = params(nParticles=100, dieRadius=4.0)
     fr = die3d.fill(p)
     fr2 = die3d.fill(p)
     assert fr2["cached"] and np.array_equal(fr["centres"], fr2["centres"])
@@ -150,7 +151,7 @@ def _held_at_rest(p, density):
     return h, comp
 
 
-@pytest.mark.parametrize("frictionless", [False, True])
+@pytest.mark.parametrize("frictionless", [False, pytest.param(True, marks=pytest.mark.full_regression)])
 def test_static_balance_under_a_held_upper_punch(frictionless):
     """At rest under a held punch (100 particles, die radius 4 R), the forces on the compact balance:
     upper punch force = lower punch force + axial die-wall force within 1e-6 of the upper force
