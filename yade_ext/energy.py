@@ -52,10 +52,9 @@ def kinetic_on_step(omega=None):
             continue
         s = b.state
         blocked = s.blockedDOFs
+        # A clump's slot already holds its members' forces and torques after the step:
+        # NewtonIntegrator adds them there before moving it (adding them again counted them twice).
         f, t = omega.forces.f(b.id), omega.forces.t(b.id)
-        if b.isClump:  # NewtonIntegrator moves a clump with the forces on its members
-            for mid in b.shape.members:
-                f = f + omega.forces.f(mid)
         m, inertia = s.mass, s.inertia
         free, free_rot = _free_mask(blocked, False), _free_mask(blocked, True)
         for i in range(3):
