@@ -808,10 +808,13 @@ def _analyse(p, h, c, info):
     at = lambda vals: {k: (_at_density(Ds, vals[sel], k) if len(sel) else None) for k in DENSITY_KEYS}  # noqa: E731
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(F_up > 0, F_low / np.where(F_up > 0, F_up, 1), 0.0)
-    final = rows[-1]
+    # the final compact: the last sample before an ejection (the upper punch is moved away for it, so
+    # the gap between the punch faces no longer bounds the compact)
+    i_final = max(i for i, r in enumerate(rows) if r["phase"] != "ejection")
+    final = rows[i_final]
     slices = np.array([r["slice_density"] for r in rows])
     stress = np.array([r["slice_stress"] for r in rows])
-    final_slices = slices[-1]
+    final_slices = slices[i_final]
     e_scale = max(c.e0 + c.e_in + max(abs(r["work"]) for r in rows), 1e-300)
     err = np.array([abs(r["energy_error"]) for r in rows]) / e_scale
     # the last sample of every rest phase (compact at rest under held punches)
@@ -819,10 +822,9 @@ def _analyse(p, h, c, info):
                  and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]
     # radial rings at the end (cylinder-like dies: rings up to the largest profile radius)
     pos = np.array([tuple(O.bodies[i].state.pos) for i in h["ids"]])
-    zu, zl = c.gap()
     r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
     ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings)
-    ring_density = ring_vol / (zu - zl)
+    ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
     springback = None
     if info["H_unloaded"] is not None:
         springback = (info["H_unloaded"] - info["H_min"]) / info["H_min"]
