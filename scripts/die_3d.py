@@ -9,7 +9,7 @@ density_energy.png, density_profiles.png, stress_spacetime.png, energies.png, pa
 updates out/die_3d/comparison.{csv,png} and density_energy_rows.png. The settled fill is cached in
 out/die_3d/.fill_cache/ (reused by every run with the same fill parameters).
 """
-# smoke: nParticles=30 dieRadius=2.5 targetDensity=0.55 punchSpeed=5.0 fillCache=False quiet=True
+# smoke: nParticles=30 dieRadius=3.0 targetDensity=0.55 punchSpeed=5.0 fillCache=False quiet=True
 import numpy as np
 
 from yade_ext import compare, output, params, plots, plots3d
