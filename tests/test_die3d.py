@@ -181,19 +181,16 @@ TINY = dict(nParticles=100, dieRadius=4.0)
 def test_energy_balance_of_a_frictionless_impact():
     """Hammer impact on the upper punch (stroke, rest with held punch, unloading; 100 particles, 2 J/g):
     kinetic at the force step + contact energies = initial + hammer input + punch work - removed
-    kinetic energy. At rest after the stroke and at the end it holds within 1e-5 of the input
-    (observed 2.5e-6 and 8.6e-6). During the impact the largest deviation is 8.5e-4, halving with dt:
-    yade_ext.energy.kinetic_on_step adds a clump's member forces to the clump's force, but
-    NewtonIntegrator has already added them into the clump's own slot, so the clumped punch's
-    force counts twice (with that fixed, 3.9e-6 during the stroke and 1.9e-5 over the run). Asserted
-    until energy.py is fixed: 1e-4 at rest and at the end, 2e-3 during the impact."""
+    kinetic energy, within 1e-4 of the input at every sample (observed 3.9e-6 during the stroke,
+    1.9e-5 over the run; 8.5e-4 before yade_ext.energy.kinetic_on_step stopped counting the clumped
+    punch's member forces twice)."""
     p = params(**TINY, mode="impact", friction=False, wallFriction=0.0, compactionEnergy=2.0, restTime=1e-6)
     h, s, e, summary = die3d.run(p)
     assert summary["final_relative_density"] > summary["fill_relative_density"] + 0.05
     assert summary["energies_final_J"]["plasticDissipation"] > 0.9 * summary["energy_input_J"]
     assert summary["energy_balance_at_rest_rel_error"] < 1e-4
     assert summary["energy_balance_end_rel_error"] < 1e-4
-    assert summary["energy_balance_rel_error"] < 2e-3
+    assert summary["energy_balance_rel_error"] < 1e-4
 
 
 @pytest.mark.full_regression
