@@ -16,8 +16,10 @@ ROOT = Path(__file__).resolve().parent.parent
 #: in which 2 threads sum the forces on a body (not even repeatable from run to run) moves its
 #: outcome beyond any tolerance that would still test something (3.5 % seen on its near-zero final
 #: hammer velocity); its energy balance is checked with 2 threads like every other.
-TWO_THREAD_SELECTION = ("energy_balance or work_on_the_contact or adhesion_work_across or "
-                        "(regression and not random_small)")
+#: The 3D die's tests are left out of the re-run for the default run's time (ThreadBudget gives
+#: their 60-100-particle scenes 1 thread anyway).
+TWO_THREAD_SELECTION = ("(energy_balance or work_on_the_contact or adhesion_work_across or "
+                        "(regression and not random_small)) and not die3d")
 
 
 def _env(threads, budget_off=False):
