@@ -144,7 +144,7 @@ REFERENCES = dict(
     name="die_3d", tables=[],
     extra={"qs_small": dict(nParticles=60, dieRadius=3.0, targetDensity=0.62, punchSpeed=5.0, quiet=True, vtkSnapshots=False),
            "impact_small": dict(mode="impact", nParticles=60, dieRadius=3.0, compactionEnergy=0.5, quiet=True, vtkSnapshots=False,
-                                restTime=1e-6, punchSpeed=5.0)},
+                                restTime=1e-6, punchSpeed=5.0, strokeMaxTime=30e-6)},  # stroke cut at 30 µs: a fast case
     summary_keys=["n_particles", "fill_relative_density", "final_relative_density", "max_upper_punch_pressure_Pa", "springback",
                   "steps", "dt_s", "pressure_at_density_Pa"],
     series_keys=["density", "upper_force", "lower_force", "die_force"])
