@@ -157,21 +157,22 @@ def test_no_particle_leaves_the_container(friction, adhesion):
 
 
 def test_friction_and_adhesion_effects_on_the_random_assembly():
-    """The thesis's random assembly (100 particles, seed 1, 0.3 J/g), friction with both models.
+    """The thesis's random assembly (100 particles, seed 1, 0.3 J/g), the thesis's sliding friction.
     Friction dissipates a large part of the hammer's energy by sliding (> 10 % asserted; 27-45 % over
     seeds 1-6, scripts/friction_study_2d.py), energy that is then not spent on plastic work: the
-    final compact deformation is smaller with friction (ratio < 0.8 asserted; 0.62-0.74 over seeds
-    1-6 with either model). Adhesion does work on the closing contacts (adhesionWork < 0), which adds
+    final compact deformation is smaller with friction (ratio < 0.8 asserted; 0.64-0.72 over seeds
+    1-6, and 0.62-0.73 with the spring model). Adhesion does work on the closing contacts (adhesionWork < 0), which adds
     to the plastic work: the final compact deformation is larger with adhesion (1.02-1.15 over seeds
     1-6; only the sign is asserted). The thesis reports more compact deformation with friction (Fig
     4.10b): neither model reproduces that (README, 'Friction models against Fig 4.10')."""
     runs = {}
+    # the spring model's ratios (0.62-0.73) are those of the friction study (scripts/friction_study_2d.py)
     for key, kw in (("none", dict(friction=False)), ("sliding", dict(friction=True, frictionModel="sliding")),
-                    ("spring", dict(friction=True, frictionModel="spring")), ("adhesion", dict(friction=False, adhesion=True))):
+                    ("adhesion", dict(friction=False, adhesion=True))):
         h, s, e, summary = assembly2d.run(params(case="random", vtkInterval=0.0, **kw))
         runs[key] = (h, summary)
     base = runs["none"][1]["final_compact_deformation_m"]
-    for model in ("sliding", "spring"):
+    for model in ("sliding",):
         h, fric = runs[model]
         assert fric["energies_final_J"]["frictionDissipation"] > 0.1 * h["e0"]
         assert fric["final_compact_deformation_m"] < 0.8 * base

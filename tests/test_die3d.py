@@ -102,8 +102,8 @@ def test_fill_is_settled_without_plastic_contacts_and_cached():
 
 # --- containment --------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("kw,density", [(dict(nParticles=100, dieRadius=4.0), 0.60),
-                                        pytest.param(SMALL_GEAR, 0.58, marks=pytest.mark.full_regression)], ids=["cylinder", "gear"])
+@pytest.mark.full_regression  # 18 s (cylinder) and 30 s (gear): with --full-regression
+@pytest.mark.parametrize("kw,density", [(dict(nParticles=100, dieRadius=4.0), 0.60), (SMALL_GEAR, 0.58)], ids=["cylinder", "gear"])
 def test_no_particle_leaves_the_die(kw, density):
     """Pressed at 2 m/s (cylinder to relative density 0.60, gear to 0.58), every particle stays
     inside the die's profile up to an overlap with the facets of 0.1 R (observed 0.06 R; the gear at
