@@ -145,6 +145,16 @@ def test_second_sweep_skips_finished_rows_and_reruns_changed_ones(batch_and_swee
     assert r.returncode == 0 and "0 done, 2 skipped, 0 failed" in r.stdout and "scheduler" not in r.stdout
 
 
+def _stop_if_running(proc):
+    """After a failed test: stop the sweep as a user would (SIGTERM), so that it stops its cluster."""
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
 def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
     """The worker running a row is killed (SIGKILL) mid-row: its YADE process dies with it, the row
     runs again on a worker, finishes, and its result is sent back (--fetch) and installed."""
@@ -163,12 +173,7 @@ def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
         assert _gone(yade_pid), "the row's YADE process outlived its worker"
         stdout, _ = proc.communicate(timeout=120)
     finally:
-        if proc.poll() is None:  # a failed test: stop the sweep as a user would, so it stops its cluster
-            proc.terminate()
-            try:
-                proc.wait(30)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        _stop_if_running(proc)
     assert proc.returncode == 0, stdout
     assert "row failed (its worker died), retrying (attempt 2/2)" in stdout
     assert "1 done, 0 skipped, 0 failed" in stdout
@@ -199,12 +204,7 @@ def test_interrupted_sweep_leaves_no_result_and_resumes(tmp_path):
         proc.send_signal(signal.SIGTERM)
         stdout, _ = proc.communicate(timeout=60)
     finally:
-        if proc.poll() is None:  # a failed test: stop the sweep as a user would, so it stops its cluster
-            proc.terminate()
-            try:
-                proc.wait(30)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        _stop_if_running(proc)
     assert proc.returncode == 130, stdout
     assert "interrupted (finished rows are kept; run again to resume)" in stdout
     assert _gone(yade_pid), "the row's YADE process outlived the interrupted sweep"
