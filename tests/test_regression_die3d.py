@@ -17,7 +17,8 @@ import pytest
 from yade_ext import regression
 
 NAME = "die_3d"
-FAST = ("qs_small", "impact_small")
+FAST = ("qs_small",)
+FULL = ("impact_small",)  # 14 s: with --full-regression (the default run checks the impact's energy balance)
 
 
 @pytest.mark.parametrize("desc", FAST)
@@ -25,5 +26,11 @@ def test_fast_subset(desc):
     regression.run_and_compare(NAME, desc)
 
 
+@pytest.mark.full_regression
+@pytest.mark.parametrize("desc", FULL)
+def test_full_set(desc):
+    regression.run_and_compare(NAME, desc)
+
+
 def test_every_reference_is_covered():
-    assert sorted(FAST) == sorted(regression.reference_runs(NAME))
+    assert sorted(FAST + FULL) == sorted(regression.reference_runs(NAME))
