@@ -148,18 +148,15 @@ def add_faced_element(face, direction, mass, material, half_extents, axis=0, cur
     centre = [0.0, 0.0, 0.0]
     centre[axis] = face - direction * ext[axis]
     back = face - direction * 2 * ext[axis]
+    if curved_radius is None:  # a flat-faced element: the plain loading element
+        bid = add_loading_element(face, mass, velocity, material, None, direction=direction, axis=axis, half_extents=ext)
+        O.bodies[bid].groupMask = mask_flat
+        return dict(id=bid, flat=bid, curved=None, back=back)
     box = utils.box(tuple(centre), tuple(ext), material=material, fixed=False)
     box.groupMask = mask_flat
     blocked = "".join(c for c in "xyz" if c != "xyz"[axis]) + "XYZ"
     vel = [0.0, 0.0, 0.0]
     vel[axis] = velocity
-    if curved_radius is None:
-        box.state.mass = mass
-        box.state.inertia = (1, 1, 1)  # rotations are blocked; a positive value keeps NewtonIntegrator happy
-        box.state.blockedDOFs = blocked
-        box.state.vel = tuple(vel)
-        bid = O.bodies.append(box)
-        return dict(id=bid, flat=bid, curved=None, back=back)
     if not curved_radius > 0:
         raise ValueError(f"loading element: curved_radius={curved_radius} must be > 0")
     sc = [0.0, 0.0, 0.0]

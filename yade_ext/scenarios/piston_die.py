@@ -140,25 +140,6 @@ def check(p):
     return params.check_ranges(p, PARAMETER_RANGES)
 
 
-def _element(x_flat, direction, curved_radius, mass, material, half, mask_flat, mask_curved):
-    """A loading element as a clump: box member whose flat face is at x_flat facing ``direction``
-    (+1: faces +x), sphere member of radius ``curved_radius`` whose pole is the opposite face of
-    the box (the struck/bearing face); at rest. Returns (clump id, flat member id, curved member id,
-    x of the curved face's pole)."""
-    from yade import O, utils
-    box_centre = x_flat - direction * half
-    pole = x_flat - direction * 2 * half
-    box = utils.box((box_centre, 0, 0), (half, half, half), material=material)
-    sph = utils.sphere((pole + direction * curved_radius, 0, 0), curved_radius, material=material)
-    box.groupMask, sph.groupMask = mask_flat, mask_curved
-    clump_id, (box_id, sph_id) = O.bodies.appendClumped([box, sph])
-    c = O.bodies[clump_id]
-    c.state.mass = mass
-    c.state.inertia = (1, 1, 1)
-    c.state.blockedDOFs = builders.ONLY_X
-    return clump_id, box_id, sph_id, pole
-
-
 def build(p):
     """Build the scene in O; returns handles (ids of elements, members, particles; initial data)."""
     from yade import O, utils
@@ -198,9 +179,10 @@ def build(p):
             break
         bit = next_bit
         next_bit *= 2
-        cid, box_id, sph_id, pole = _element(x_face, +1, radii[name], masses[name], steel, R, mask_towards_particles, bit)
-        elements[name], members[name] = cid, (box_id, sph_id)
-        struck_force_member[name] = sph_id
+        e = builders.add_faced_element(x_face, +1, masses[name], steel, (R, R, R), curved_radius=radii[name],
+                                       mask_flat=mask_towards_particles, mask_curved=bit)
+        elements[name], members[name], pole = e["id"], (e["flat"], e["curved"]), e["back"]
+        struck_force_member[name] = e["curved"]
         mask_towards_particles = bit
         gap = p.hammerGap if upstream[upstream.index(name) - 1] == "hammer" else p.elementGap
         x_face = pole - gap
@@ -209,8 +191,9 @@ def build(p):
     if REAR[p.case]:
         bit = next_bit
         next_bit *= 2
-        cid, box_id, sph_id, pole = _element(x_end + p.rearGap, -1, radii["RA2"], masses["RA2"], steel, R, PARTICLE_BIT, bit)
-        elements["RA2"], members["RA2"] = cid, (box_id, sph_id)
+        e = builders.add_faced_element(x_end + p.rearGap, -1, masses["RA2"], steel, (R, R, R), curved_radius=radii["RA2"],
+                                       mask_flat=PARTICLE_BIT, mask_curved=bit)
+        elements["RA2"], members["RA2"], pole = e["id"], (e["flat"], e["curved"]), e["back"]
         die = O.bodies.append(utils.wall((pole + p.rearGap, 0, 0), axis=0, material=steel))
         O.bodies[die].groupMask = bit
     else:
