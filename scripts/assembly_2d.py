@@ -14,7 +14,6 @@ paraview/*.vtk (YADE's VTKExporter), for lattice cases rows_spacetime.png and cy
 updates out/assembly_2d/comparison.{csv,png} and friction_adhesion.png (Fig 4.10).
 """
 # smoke: widthRadii=8.0 nRows=6 vtkInterval=2e-6
-import numpy as np
 
 from yade_ext import compare, output, params, plots, plots2d
 from yade_ext.scenarios import assembly2d
@@ -22,13 +21,10 @@ from yade_ext.scenarios import assembly2d
 p = params.read_params(assembly2d.DEFAULTS)
 with output.RunDirectory("assembly_2d", p.description) as run:
     handles, series, energies, summary = assembly2d.run(p, vtk_dir=run.path / "paraview")
-    summary["vtk_files"] = [f.replace(str(run.path), str(run.final)) for f in summary["vtk_files"]]
+    summary["vtk_files"] = run.final_paths(summary["vtk_files"])
     title = (f"assembly_2d {p.description}: {p.case}, {summary['n_particles']} particles, {p.compactionEnergy} J/g, "
              f"{p.impactVelocity} m/s, μ {'0.1' if p.friction else 'off'}, w {'0.5' if p.adhesion else 'off'}")
-    run.write_json("summary.json", summary)
-    big = ("x", "y", "vel_x", "vel_y", "net_force_x", "net_force_y", "deformation")
-    run.save_npz("series.npz", **{k: (np.asarray(v, dtype=np.float32) if k in big else v) for k, v in series.items()},
-                 **{"energy_" + k: v for k, v in energies.items()})
+    run.save_results(summary, series, energies, float32=("x", "y", "vel_x", "vel_y", "net_force_x", "net_force_y", "deformation"))
     half = handles["hammer_half_thickness"]
     plots2d.positions_and_velocity(run.path / "positions_P0-P3.png", series, summary, half, title)
     plots2d.deformation_bars(run.path / "deformation_bars.png", series, title)

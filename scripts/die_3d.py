@@ -10,7 +10,6 @@ updates out/die_3d/comparison.{csv,png} and density_energy_rows.png. The settled
 out/die_3d/.fill_cache/ (reused by every run with the same fill parameters).
 """
 # smoke: nParticles=30 dieRadius=3.0 targetDensity=0.55 punchSpeed=5.0 fillCache=False quiet=True
-import numpy as np
 
 from yade_ext import compare, output, params, plots, plots3d
 from yade_ext.scenarios import die3d
@@ -18,13 +17,10 @@ from yade_ext.scenarios import die3d
 p = params.read_params(die3d.DEFAULTS)
 with output.RunDirectory("die_3d", p.description) as run:
     handles, series, energies, summary = die3d.run(p, vtk_dir=run.path / "paraview")
-    summary["vtk_files"] = [f.replace(str(run.path), str(run.final)) for f in summary["vtk_files"]]
+    summary["vtk_files"] = run.final_paths(summary["vtk_files"])
     title = (f"die_3d {p.description}: {p.mode}, {summary['die']}, {summary['n_particles']} particles, "
              f"fill {summary['fill_relative_density']:.3f} -> {summary['final_relative_density']:.3f}")
-    run.write_json("summary.json", summary)
-    big = ("slice_density", "slice_stress")
-    run.save_npz("series.npz", **{k: (np.asarray(v, dtype=np.float32) if k in big else v) for k, v in series.items()},
-                 **{"energy_" + k: v for k, v in energies.items()})
+    run.save_results(summary, series, energies, float32=("slice_density", "slice_stress"))
     plots3d.pressure_density(run.path / "pressure_density.png", series, summary, title)
     plots3d.punch_forces(run.path / "punch_forces.png", series, title)
     plots3d.density_energy(run.path / "density_energy.png", [(p.description, summary)])

@@ -124,11 +124,17 @@ class RunDirectory:
                 raise ValueError(f"{name}:{k} contains non-finite values")
         np.savez_compressed(self.path / name, **arrays)
 
-    def save_results(self, summary, series, energies):
+    def save_results(self, summary, series, energies, float32=()):
         """The standard files of a scenario run: summary.json and series.npz (time series plus the
-        energies, prefixed ``energy_``)."""
+        energies, prefixed ``energy_``); the series named in ``float32`` (large per-particle or
+        per-slice arrays) are stored in single precision."""
         self.write_json("summary.json", summary)
+        series = {k: (np.asarray(v, dtype=np.float32) if k in float32 else v) for k, v in series.items()}
         self.save_npz("series.npz", **series, **{"energy_" + k: v for k, v in energies.items()})
+
+    def final_paths(self, paths):
+        """Paths written inside the temporary directory, as they will be once the run succeeded."""
+        return [str(f).replace(str(self.path), str(self.final)) for f in paths]
 
     def save_csv(self, name, header, columns):
         cols = [np.asarray(c, dtype=float) for c in columns]

@@ -269,6 +269,17 @@ def fill_key(p):
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def _add_particles(centres, radii, kinds, mats):
+    """The particles as spheres of their materials (``mats[kind]``), in the particles' collision group."""
+    from yade import O, utils
+    ids = []
+    for c, r, k in zip(centres, radii, kinds):
+        b = utils.sphere(tuple(float(x) for x in c), float(r), material=mats[k])
+        b.groupMask = PARTICLE_MASK
+        ids.append(O.bodies.append(b))
+    return ids
+
+
 def fill(p, progress=None):
     """Settled fill: dict(centres, radii, kinds, top, steps, wall_clock_s, cached, unbalanced, profile, area)."""
     _check(p)
@@ -295,11 +306,7 @@ def fill(p, progress=None):
     floor = utils.box((0, 0, -R), (ext, ext, R), material=wall, fixed=True)
     floor.groupMask = LOWER_MASK
     O.bodies.append(floor)
-    ids = []
-    for c, r, k in zip(centres, radii, kinds):
-        b = utils.sphere(tuple(float(x) for x in c), float(r), material=mats[k])
-        b.groupMask = PARTICLE_MASK
-        ids.append(O.bodies.append(b))
+    ids = _add_particles(centres, radii, kinds, mats)
     O.engines = engines.standard_engines(gravity=(0, 0, -p.fillGravity), damping=p.fillDamping)
     O.dt = _time_step(radii, kinds, p.fillTimestepFactor)
     t0 = time.perf_counter()
@@ -381,11 +388,7 @@ def build(p, fill_result=None, progress=None):
     wall = materials.loading_steel(label="die", friction=p.wallFriction > 0, mu=p.wallFriction)
     for m in list(mats.values()) + [wall]:
         O.materials.append(m)
-    ids = []
-    for c, r, k in zip(centres, radii, kinds):
-        b = utils.sphere(tuple(float(x) for x in c), float(r), material=mats[k])
-        b.groupMask = PARTICLE_MASK
-        ids.append(O.bodies.append(b))
+    ids = _add_particles(centres, radii, kinds, mats)
     solid_volume = float(np.sum(4.0 / 3.0 * math.pi * radii ** 3))
     powder_mass = float(sum(O.bodies[i].state.mass for i in ids))
     die_top = top + max(4 * R, (p.ejectDistance + 2) * R if p.eject else 0.0)
