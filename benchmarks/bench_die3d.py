@@ -1,7 +1,7 @@
 """Benchmark of the 3D die compaction (yade_ext.scenarios.die3d): steps/s and µs per particle-step
 of the quasi-static and impact scenes with 1 and 2 OpenMP threads, where the time goes
 (O.timingEnabled per engine: collider, InteractionLoop, NewtonIntegrator, recorder, the per-step
-punch-work PyRunner; plus the Python state sampling of the run loop), our law against YADE's
+punch-work engine KinematicWork; plus the Python state sampling of the run loop), our law against YADE's
 Hertz-Mindlin on the same scene, and the peak resident memory.
 
     bin/yade -n -x benchmarks/bench_die3d.py [nParticles=3000] [steps=3000] [threads='1,2']
@@ -47,7 +47,7 @@ def timed(p, steps, functors=None):
     fr = die3d.fill(p)
     h = die3d.build(p, fr)
     if functors is not None:
-        O.engines = engines.standard_engines(extra=[h["series"].engine, h["work"].runner], functors=functors)
+        O.engines = engines.standard_engines(extra=[h["series"].engine, h["work"]], functors=functors)
     O.run(200, True)
     O.timingEnabled = True
     for e in O.engines:

@@ -439,8 +439,8 @@ def build(p, fill_result=None, progress=None):
     record += [e["id"] for e in stack]
     record += facets
     series = recorders.ParticleSeries(record, p.sampleInterval)
-    work = PunchWork([upper, lower])
-    O.engines = engines.standard_engines(extra=[series.engine, work.runner])
+    work = punch_work([upper, lower])
+    O.engines = engines.standard_engines(extra=[series.engine, work])
     O.dt = p.dt if p.dt > 0 else _time_step(radii, kinds, p.timestepFactor)
     O.trackEnergy = True
     e_hammers = 0.0
@@ -454,27 +454,12 @@ def build(p, fill_result=None, progress=None):
                 half=half, e_stroke=e_hammers)
 
 
-class PunchWork:
-    """Work done on the particles by punches moved kinematically (non-dynamic with a velocity),
-    accumulated every step: W += -F(n) . v dt, F the contact force on the punch's flat face."""
-
-    def __init__(self, elements):
-        from yade.wrapper import PyRunner
-        import __main__
-        self.elements = elements
-        self.work = 0.0
-        __main__._die3d_work = self.step  # PyRunner commands run in __main__
-        self.runner = PyRunner(command="_die3d_work()", iterPeriod=1, label="punchWork")
-
-    def step(self):
-        from yade import O
-        for e in self.elements:
-            b = O.bodies[e["id"]]
-            if b.dynamic:
-                continue
-            v = b.state.vel
-            if v[2] != 0.0:
-                self.work -= O.forces.f(e["flat"])[2] * v[2] * O.dt
+def punch_work(elements):
+    """The C++ KinematicWork engine summing, every step, the work -F . v dt done on the particles by
+    the punches while they are moved kinematically (non-dynamic with a velocity); F is the contact
+    force on the punch's flat face (a member when the punch is a clump), v the punch's velocity."""
+    from yade.wrapper import KinematicWork
+    return KinematicWork(ids=[e["flat"] for e in elements], velocityOf=[e["id"] for e in elements], label="punchWork")
 
 
 # --- running ------------------------------------------------------------------------------------
