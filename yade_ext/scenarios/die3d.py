@@ -241,7 +241,9 @@ def _particle_materials(p, elastic=False):
 
 
 def _time_step(radii, kinds, ft):
-    """eq. (3.3) over the (radius, material) kinds present, with the REAL materials' yield stress."""
+    """eq. (3.3) over the (radius, material) kinds present, with the REAL materials' yield stress: the
+    fill runs with elastic copies of the materials (so timestep.critical_time_step of its scene would
+    see their 1e12 Pa yield stress)."""
     import itertools
     props = {"aluminium": materials.ALUMINIUM, "steel": materials.STEEL}
     masses = [builders.sphere_mass(r, props[k]["density"]) for r, k in zip(radii, kinds)]
@@ -441,7 +443,7 @@ def build(p, fill_result=None, progress=None):
     series = recorders.ParticleSeries(record, p.sampleInterval)
     work = punch_work([upper, lower])
     O.engines = engines.standard_engines(extra=[series.engine, work])
-    O.dt = p.dt if p.dt > 0 else _time_step(radii, kinds, p.timestepFactor)
+    O.dt = timestep.scene_time_step(p, coordination=12)  # eq. (3.3), checked against the stability limit
     O.trackEnergy = True
     e_hammers = 0.0
     if hammer:
