@@ -22,7 +22,7 @@ from pathlib import Path
 
 import yade_ext
 from yade import O
-from yade_ext import params
+from yade_ext import params, runner
 from yade_ext.scenarios import assembly2d
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
@@ -38,10 +38,10 @@ if b.worker:
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
     O.reset()
     h = assembly2d.build(p)
-    O.run(200, True)
+    runner.run_steps(200)
     O.timingEnabled = True
     t1 = time.perf_counter()
-    O.run(b.profileSteps, True)
+    runner.run_steps(b.profileSteps)
     wall = time.perf_counter() - t1
     prof = {f"{i}:{eng.__class__.__name__}": eng.execTime * 1e-9 for i, eng in enumerate(O.engines)}
     O.timingEnabled = False

@@ -7,7 +7,7 @@ import time
 import types
 
 from yade import O
-from yade_ext import params
+from yade_ext import params, runner
 from yade_ext.scenarios import chain
 
 b = params.read_params(dict(repeats=2))
@@ -27,7 +27,7 @@ chain_p = types.SimpleNamespace(**dict(chain.DEFAULTS, stopCriterion="time", max
 hh = chain.build(chain_p)
 O.timingEnabled = True
 t0 = time.perf_counter()
-O.run(int(chain_p.maxTime / O.dt), True)
+runner.run_steps(int(chain_p.maxTime / O.dt))
 wall = time.perf_counter() - t0
 print(f"bench_chain: Paper A default, best of {b.repeats}: {best:.2f} s (goal <= 10 s), {O.numThreads} thread(s)")
 print(f"  profile over {O.iter} steps ({wall:.2f} s):")

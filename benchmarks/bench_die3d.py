@@ -29,7 +29,7 @@ from pathlib import Path
 
 import yade_ext
 from yade import O
-from yade_ext import engines, params
+from yade_ext import engines, params, runner
 from yade_ext.scenarios import die3d
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
@@ -48,12 +48,12 @@ def timed(p, steps, functors=None):
     h = die3d.build(p, fr)
     if functors is not None:
         O.engines = engines.standard_engines(extra=[h["series"].engine, h["work"]], functors=functors)
-    O.run(200, True)
+    runner.run_steps(200)
     O.timingEnabled = True
     for e in O.engines:
         e.execTime = 0
     t0 = time.perf_counter()
-    O.run(steps, True)
+    runner.run_steps(steps)
     wall = (time.perf_counter() - t0) / steps
     prof = {f"{i}:{e.__class__.__name__}": e.execTime * 1e-9 / steps for i, e in enumerate(O.engines)}
     O.timingEnabled = False

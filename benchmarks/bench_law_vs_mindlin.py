@@ -16,7 +16,7 @@ import time
 from yade import O, utils
 from yade.wrapper import (FrictMat, Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
                           Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
-from yade_ext import engines, materials, params, timestep
+from yade_ext import engines, materials, params, runner, timestep
 
 p = params.read_params(dict(steps=3000, repeats=3, nx=31, ny=32, radius=50e-6, hammerVelocity=5.0))
 R = p.radius
@@ -62,17 +62,17 @@ loop_time = {"ours": [], "mindlin": []}  # InteractionLoop (geometry + physics +
 for law in ("ours", "mindlin"):  # warm-up (plugin caches, first contacts)
     build(law)
     O.dt = dt
-    O.run(200, True)
+    runner.run_steps(200)
 for r in range(p.repeats):
     for law in ("ours", "mindlin"):
         build(law)
         O.dt = dt
-        O.run(200, True)
+        runner.run_steps(200)
         O.timingEnabled = True
         loop = [e for e in O.engines if e.__class__.__name__ == "InteractionLoop"][0]
         loop.execTime = 0
         t0 = time.perf_counter()
-        O.run(p.steps, True)
+        runner.run_steps(p.steps)
         results[law].append((time.perf_counter() - t0) / p.steps)
         loop_time[law].append(loop.execTime * 1e-9 / p.steps)
         O.timingEnabled = False

@@ -18,7 +18,7 @@ each while they wait, so with a busy neighbour on a 2-core machine a 2-thread ru
 slower than 1 thread; passive waiting was 7x faster than the default in such a run.
 
 ``quick=True``: tiny scenes (chain of 20, random 16, hex 8x8) and 200 steps, a smoke run of the
-script itself (its timings mean nothing: O.run(n, True) polls every 40 ms). Other subsets, e.g.
+script itself (its timings mean little: too few steps). Other subsets, e.g.
 ``cases=chain threads=2 loads=busy`` (the 1-thread idle passive baseline always runs first).
 """
 import json
@@ -31,15 +31,14 @@ from pathlib import Path
 
 import yade_ext
 from yade import O
-from yade_ext import params
+from yade_ext import params, runner
 from yade_ext.scenarios import assembly2d, chain
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
 SCRIPT = ROOT / "benchmarks" / "bench_threads.py"
 
 # steps timed per case by default, meant to take a few seconds each with 1 thread on an idle machine
-# (estimated from the goals: Paper A's 114000 steps <= 10 s, hex's 66000 steps <= 3 min), well
-# above the 40 ms with which O.run(n, True) polls for the end of a run
+# (estimated from the goals: Paper A's 114000 steps <= 10 s, hex's 66000 steps <= 3 min)
 DEFAULT_STEPS = dict(chain=30000, random=40000, hex=3000)
 QUICK_STEPS = 200
 QUICK_SIZES = dict(chain=dict(nParticles=20), random=dict(nParticles=16, widthRadii=8.0), hex=dict(nRows=8, widthRadii=8.0))
@@ -73,9 +72,9 @@ def run_worker():
     p = scenario_parameters(b.case, b.quick)
     (chain if b.case == "chain" else assembly2d).build(p)
     steps = b.steps or (QUICK_STEPS if b.quick else DEFAULT_STEPS[b.case])
-    O.run(WARMUP_STEPS, True)
+    runner.run_steps(WARMUP_STEPS)
     t0, c0 = time.perf_counter(), time.process_time()
-    O.run(steps, True)
+    runner.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     print("BENCH " + json.dumps(dict(threads=O.numThreads, steps=steps, wall_s=wall, cpu_s=cpu, bodies=len(O.bodies),
                                      wait_policy=os.environ.get("OMP_WAIT_POLICY"), load=os.getloadavg()[0])))

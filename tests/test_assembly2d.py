@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import packing2d
+from yade_ext import packing2d, runner
 from yade_ext.scenarios import assembly2d
 
 R = 50e-6
@@ -119,14 +119,14 @@ def test_force_balance_between_hammer_and_walls_at_rest_under_a_held_hammer():
     h = assembly2d.build(params(**SMALL_HEX))
     hammer, walls = h["hammer"], h["walls"]
     while O.bodies[hammer].state.vel[1] < 0:
-        O.run(50, True)
+        runner.run_steps(50)
         assert O.time < 50e-6, "the hammer must stop"
     O.bodies[hammer].state.vel = (0, 0, 0)
     O.bodies[hammer].dynamic = False
     newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
     newton.damping = 0.8
     for _ in range(100):
-        O.run(2000, True)
+        runner.run_steps(2000)
         vmax = max(O.bodies[i].state.vel.norm() for i in h["ids"])
         if vmax < 1e-7:
             break

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import analysis, materials
+from yade_ext import analysis, materials, runner
 from yade_ext.scenarios import chain
 
 AL = materials.ALUMINIUM
@@ -74,7 +74,7 @@ def test_elastic_chain_wave_travels_at_nesterenko_speed():
     O.engines = O.engines[:-1] + [PyRunner(command="_nesterenko_track()", iterPeriod=2)] + O.engines[-1:]
     import __main__
     __main__._nesterenko_track = track  # PyRunner commands run in __main__
-    O.run(int(p.maxTime / O.dt), True)
+    runner.run_steps(int(p.maxTime / O.dt))
     s = h["series"].arrays()
     front = analysis.shock_front(s["fx"][:, :n])
     speed = analysis.front_speed_fit(s["t"], front, h["x0"], 20, 45)

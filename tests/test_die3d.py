@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import dies, materials, packing3d
+from yade_ext import dies, materials, packing3d, runner
 from yade_ext.scenarios import die3d
 
 R = 50e-6
@@ -137,7 +137,7 @@ def _held_at_rest(p, density):
     h = die3d.build(p)
     comp = die3d.Compaction(p, h)
     while comp.density() < density:
-        O.run(500, True)
+        runner.run_steps(500)
     O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
     newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
     newton.damping = 0.8
@@ -145,7 +145,7 @@ def _held_at_rest(p, density):
         for i in h["ids"]:
             O.bodies[i].state.vel = (0, 0, 0)
             O.bodies[i].state.angVel = (0, 0, 0)
-        O.run(1000, True)
+        runner.run_steps(1000)
     vmax = max(O.bodies[i].state.vel.norm() for i in h["ids"])
     assert vmax < 1e-7, f"not at rest: {vmax} m/s"
     return h, comp

@@ -88,5 +88,5 @@ def test_recorder_rejects_unknown_ids():
     id1, id2, _ = scenes.two_sphere_collision(1.0)
     rec = recorders.ParticleSeries([id1, 99], 1e-9)
     O.engines = O.engines[:-1] + [rec.engine] + O.engines[-1:]
-    with pytest.raises(RuntimeError, match=r"ids\[1\]=99 is not a body"):
+    with pytest.raises(ValueError, match=r"ids\[1\]=99 is not a body"):  # the C++ std::invalid_argument
         runner.run_steps(2)

@@ -4,6 +4,7 @@ import types
 import pytest
 from numpy.testing import assert_allclose
 
+from yade_ext import runner
 from yade_ext.scenarios import piston_die
 
 
@@ -14,7 +15,7 @@ def params(**kw):
 def run_for(p, duration):
     from yade import O
     h = piston_die.build(p)
-    O.run(int(duration / O.dt), True)
+    runner.run_steps(int(duration / O.dt))
     return h, {e: O.bodies[i].state.vel[0] for e, i in h["elements"].items()}
 
 

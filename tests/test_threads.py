@@ -38,12 +38,12 @@ import conftest  # sets up YADE from this clone's prefix
 from yade import O
 import types
 from yade_ext.scenarios import assembly2d
-from yade_ext import energy
+from yade_ext import energy, runner
 p = types.SimpleNamespace(description='t', **dict(assembly2d.DEFAULTS, case='random', nParticles=40, friction=True, adhesion=True,
                           vtkInterval=0.0, maxTime=20e-6))
 h = assembly2d.build(p)
 assert O.numThreads == 2, O.numThreads
-O.run(50, True)
+runner.run_steps(50)
 names = [k for k, v in O.energy.items()]
 print('NAMES', sorted(names))
 assert len(names) == len(set(names)), names
@@ -65,13 +65,13 @@ def test_thread_budget_keeps_the_threads_of_a_large_scene():
 import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}]
 import conftest
 from yade import O, utils
-from yade_ext import engines, materials
+from yade_ext import engines, materials, runner
 m = materials.aluminium()
 O.materials.append(m)
 O.bodies.append([utils.sphere((3e-4 * i, 0, 0), 50e-6, material=m) for i in range(1200)])
 O.engines = engines.standard_engines()
 O.dt = 1e-9
-O.run(3, True)
+runner.run_steps(3)
 print('BUDGET', O.engines[0].threadsRequested, O.engines[0].threadsUsed)
 """
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=_env(2), capture_output=True, text=True, timeout=300)

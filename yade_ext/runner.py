@@ -4,20 +4,21 @@ import time
 
 
 def run_steps(n):
-    """``O.run(n, True)`` that never loses a fault of the contact law: YADE's ``O.wait()`` returns
-    without raising when the run stopped (on an exception) before it began waiting, which happens
-    when the fault is in the run's first step."""
-    from yade import O
-    from yade.wrapper import ElastoPlasticAdhesiveFaultCheck
+    """Run ``n`` steps now, in this thread (C++ ``StepRunner.run``): the same steps as
+    ``O.run(n, True)``, without its cost and its hole. YADE's ``O.wait()`` polls the simulation
+    thread every 40 ms, so a run sampled every few hundred steps spent most of its wall clock asleep;
+    and ``O.wait()`` returned without raising when a fault stopped the run before it began waiting
+    (a fault in the first step). Here a step's exception reaches the caller as it is raised."""
+    from yade import O  # noqa: F401  (the scene)
+    from yade.wrapper import ElastoPlasticAdhesiveFaultCheck, StepRunner
+    n = int(n)
+    if n < 0:
+        raise ValueError(f"run_steps: n={n} must be >= 0")
     ElastoPlasticAdhesiveFaultCheck.takeRaised()  # forget an old one
     try:
-        O.run(int(n), True)
-    except RuntimeError:
-        ElastoPlasticAdhesiveFaultCheck.takeRaised()
-        raise
-    missed = ElastoPlasticAdhesiveFaultCheck.takeRaised()
-    if missed:
-        raise RuntimeError(missed)
+        StepRunner.run(n)
+    finally:
+        ElastoPlasticAdhesiveFaultCheck.takeRaised()  # it was raised (or there was none)
 
 
 def run_until_event(max_time, event, linger, chunk=2000, energies=None):

@@ -69,7 +69,7 @@ import time
 
 import numpy as np
 
-from .. import builders, dies, energy, engines, materials, output, packing3d, recorders, timestep
+from .. import builders, dies, energy, engines, materials, output, packing3d, recorders, runner, timestep
 
 MODES = ("quasistatic", "impact")
 DIES = ("cylinder", "square", "gear")
@@ -318,7 +318,7 @@ def fill(p, progress=None):
     # the forces are balanced
     t_fall = math.sqrt(2 * top / (p.fillGravity * (1 - p.fillDamping)))
     while O.iter < p.fillMaxSteps:
-        O.run(chunk, True)
+        runner.run_steps(chunk)
         if O.time < t_fall:
             continue
         unb = utils.unbalancedForce()
@@ -343,7 +343,7 @@ def fill(p, progress=None):
             for i in ids:
                 O.bodies[i].state.vel = (0, 0, 0)
                 O.bodies[i].state.angVel = (0, 0, 0)
-            O.run(chunk, True)
+            runner.run_steps(chunk)
         for i in ids:
             O.bodies[i].state.vel = (0, 0, 0)
             O.bodies[i].state.angVel = (0, 0, 0)
@@ -589,7 +589,7 @@ class Compaction:
         while not done():
             if O.time >= t_limit:
                 return False
-            O.run(self.chunk, True)
+            runner.run_steps(self.chunk)
             self.sample()
             text, value, target = describe()
             self.progress(phase, text, value, target)
