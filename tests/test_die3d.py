@@ -248,6 +248,7 @@ def test_bad_parameters_are_named():
                     (dict(nParticles=0), "nParticles"), (dict(targetDensity=1.2), "targetDensity"),
                     (dict(punchSpeed=0.0), "punchSpeed"), (dict(strokes=0), "strokes"), (dict(assists=-1), "assists"),
                     (dict(timestepFactor=0.0), "timestepFactor"), (dict(fillDamping=1.0), "fillDamping"),
-                    (dict(wallFriction=-0.1), "wallFriction"), (dict(seed=-1), "seed"), (dict(dieStl="/nonexistent.stl"), "dieStl")]:
+                    (dict(wallFriction=-0.1), "wallFriction"), (dict(seed=-1), "seed"), (dict(dieStl="/nonexistent.stl"), "dieStl"),
+                    (dict(restEnergyFraction=1.0), "restEnergyFraction")]:
         with pytest.raises(ValueError, match=msg):
             die3d.build(params(**kw))

@@ -52,7 +52,8 @@ Impact mode: the hammer (mass M from 1/2 M v^2 = ``compactionEnergy`` [J/g] x po
 rigid body of mass ``punchMassRatio`` x M struck from below by a second hammer of energy
 ``lowerEnergyFraction`` x the upper one's, ``lowerDelay`` s later. A stroke ends when every hammer
 and assist moves away from the compact with no contact among the loading elements and each punch
-moves away from the compact (or is at rest); the punches are then held (their velocity zeroed, the
+moves away from the compact, or the compact and punches are at rest (kinetic energy below
+``restEnergyFraction`` of the stroke's input; ``strokeMaxTime`` bounds a stroke); the punches are then held (their velocity zeroed, the
 removed kinetic energy is booked) and the compact rests ``restTime`` s with the punches held.
 ``strokes`` > 1 strikes again (hammer and assists put back at rest on the punch stack, the hammer at
 ``impactVelocity``). After the last stroke, ``unload`` and ``eject`` as in the quasi-static mode.
@@ -127,6 +128,7 @@ DEFAULTS = dict(
     lowerDelay=0.0,            # [s] the lower hammer arrives this much later
     restTime=10e-6,            # [s] with punches held after a stroke
     strokeMaxTime=400e-6,      # [s] per stroke
+    restEnergyFraction=1e-3,   # a stroke's compact and punches are at rest below this fraction of its input energy
     maxTime=3e-3,              # [s] simulated time limit of the whole run
     nSlices=10,                # axial slices (density profile, stress map)
     nRings=5,                  # radial rings (density profile)
@@ -144,7 +146,7 @@ REFERENCES = dict(
     name="die_3d", tables=[],
     extra={"qs_small": dict(nParticles=60, dieRadius=3.0, targetDensity=0.62, punchSpeed=5.0, quiet=True, vtkSnapshots=False),
            "impact_small": dict(mode="impact", nParticles=60, dieRadius=3.0, compactionEnergy=0.5, quiet=True, vtkSnapshots=False,
-                                restTime=1e-6, punchSpeed=5.0, strokeMaxTime=30e-6)},  # stroke cut at 30 µs: a fast case
+                                restTime=1e-6, punchSpeed=5.0)},
     summary_keys=["n_particles", "fill_relative_density", "final_relative_density", "max_upper_punch_pressure_Pa", "springback",
                   "steps", "dt_s", "pressure_at_density_Pa"],
     series_keys=["density", "upper_force", "lower_force", "die_force"])
@@ -164,6 +166,8 @@ def _check(p):
                  "fillTimestepFactor", "timestepFactor", "lowerEnergyFraction", "fillTolerance", "dieRadius"):
         if not getattr(p, name) > 0:
             raise ValueError(f"{name}={getattr(p, name)} must be > 0")
+    if not 0 < p.restEnergyFraction < 1:
+        raise ValueError(f"restEnergyFraction={p.restEnergyFraction} must be in (0, 1)")
     for name in ("dt", "targetPressure", "ejectDistance", "lowerDelay", "restTime", "stateInterval", "wallFriction",
                  "progressInterval"):
         if not getattr(p, name) >= 0:
@@ -611,9 +615,13 @@ class Compaction:
         b.state.blockedDOFs = "xyXYZ"
 
 
-def _elements_released(c):
-    """End of a stroke: hammers and assists move away from the compact with no contact among the
-    loading elements, and each free punch moves away from the compact or is at rest."""
+def _elements_released(c, stroke_input):
+    """End of a stroke: hammers and assists move away from the compact (or stand still) with no
+    contact among the loading elements, and each free punch moves away from the compact, or the
+    compact and the punches are at rest: their kinetic energy is below ``restEnergyFraction`` of the
+    stroke's input ``stroke_input`` [J]. (Without gravity and without a press holding it, a punch
+    over a loose compact can drift on it for a long time at a few % of the impact speed, pushing a
+    few particles: that is the end of the impact, not a part of it.)"""
     from yade import O
     h = c.h
     upper_side = h["stack"] + ([h["hammer"]] if h["hammer"] else [])
@@ -625,11 +633,12 @@ def _elements_released(c):
     curved = [e["curved"] for e in [h["upper"], h["lower"]] + h["stack"] if e["curved"] is not None]
     if any(O.forces.f(m).norm() > 0 for m in curved):
         return False
-    if O.bodies[h["upper"]["id"]].dynamic and O.bodies[h["upper"]["id"]].state.vel[2] < 0:
-        return False
-    if O.bodies[h["lower"]["id"]].dynamic and O.bodies[h["lower"]["id"]].state.vel[2] > 0:
-        return False
-    return True
+    up, low = O.bodies[h["upper"]["id"]], O.bodies[h["lower"]["id"]]
+    if not ((up.dynamic and up.state.vel[2] < 0) or (low.dynamic and low.state.vel[2] > 0)):
+        return True
+    kinetic = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in (up, low) if b.dynamic)
+    kinetic += sum(0.5 * O.bodies[i].state.mass * O.bodies[i].state.vel.squaredNorm() for i in h["ids"])
+    return kinetic < c.p.restEnergyFraction * stroke_input
 
 
 def _restack(c):
@@ -706,7 +715,8 @@ def run(p, vtk_dir=None, fill_result=None):
                     c.release(h["lower"])
                 _restack(c)
             t_end = O.time + p.strokeMaxTime
-            ok = c.advance(f"stroke {k + 1} of {p.strokes}", lambda: _elements_released(c), t_end,
+            stroke_input = h["e_stroke"]
+            ok = c.advance(f"stroke {k + 1} of {p.strokes}", lambda: _elements_released(c, stroke_input), t_end,
                            lambda: (f"t {O.time * 1e6:.1f} µs, relative density {c.density():.4f}", None, None))
             reached = reached and ok
             c.hold(h["upper"])
