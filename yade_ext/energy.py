@@ -42,7 +42,18 @@ def kinetic_on_step(omega=None):
     step away from the positions x(n) at which the contact energies are evaluated; in a stiff
     impact that mismatch is O(F v dt). The leapfrog pairing 1/2 m v(n-1/2).v(n+1/2), computed after
     the step from v(n+1/2) and the force F(n) (v(n-1/2) = v(n+1/2) - F dt/m on the free DOFs), is the
-    kinetic energy that conserves with the contact energies at x(n) to O(dt^2)."""
+    kinetic energy that conserves with the contact energies at x(n) to O(dt^2).
+
+    Computed in C++ (``StateArrays.kineticOnStep``: a Python loop over 3000 bodies took 30 ms);
+    :func:`kinetic_on_step_python` is the same sum in Python, kept as its independent check."""
+    if omega is None:
+        from yade.wrapper import StateArrays
+        return StateArrays.kineticOnStep()
+    return kinetic_on_step_python(omega)
+
+
+def kinetic_on_step_python(omega=None):
+    """:func:`kinetic_on_step` summed body by body in Python (the check of the C++ sum)."""
     if omega is None:
         from yade import O as omega
     dt = omega.dt

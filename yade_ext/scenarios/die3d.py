@@ -552,10 +552,11 @@ class Compaction:
 
     def sample(self):
         from yade import O, utils
+        from yade.wrapper import StateArrays
         h, p = self.h, self.p
         zu, zl = self.gap()
         ids = h["ids"]
-        pos = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+        pos = np.frombuffer(StateArrays.positions(ids), dtype=np.float64).reshape(-1, 3)
         # largest overlap / radius (of the smaller sphere of a pair, or of the sphere against a wall)
         max_ov, n_pp = 0.0, 0
         for I in O.interactions:

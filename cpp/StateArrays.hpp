@@ -1,0 +1,34 @@
+/*************************************************************************
+*  yade_ext — StateArrays: whole-scene state read in C++ for sampling   *
+*************************************************************************/
+#pragma once
+
+#include <lib/serialization/Serializable.hpp>
+
+namespace yade {
+
+/*! A scenario samples its state every ~100 steps (3D impact: every 0.1 µs). In Python, a loop over
+    3000 bodies reading state.pos or the leapfrog kinetic energy cost 20-30 ms a pass, more than
+    the 100 steps it sampled (3D impact: 30 % of the run). These static functions do those loops
+    in C++. */
+class StateArrays : public Serializable {
+public:
+	//! Kinetic energy paired with the last force evaluation (yade_ext.energy.kinetic_on_step):
+	//! sum over dynamic bodies that are not clump members of 1/2 m v(n+1/2).v(n-1/2), with
+	//! v(n-1/2) = v(n+1/2) - F(n) dt / m on free DOFs (likewise for rotations).
+	static Real kineticOnStep();
+	//! Positions of bodies ``ids`` as float64 bytes (x0 y0 z0 x1 ...), for numpy.frombuffer.
+	static boost::python::object positions(const std::vector<int>& ids);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(StateArrays,Serializable,"Scene state read in C++ for the scenarios' sampling (static functions): :yref:`kineticOnStep<StateArrays.kineticOnStep>` and :yref:`positions<StateArrays.positions>`.",
+		/*attrs*/,
+		/*ctor*/,
+		.def("kineticOnStep",&StateArrays::kineticOnStep,"Kinetic energy [J] at the last force evaluation: sum over dynamic bodies (clump members excluded: their clump's slot holds their forces) of 1/2 m v(n+1/2).(v(n+1/2) - F dt/m) on free DOFs, and the same for rotations with the principal inertia (see yade_ext.energy.kinetic_on_step).").staticmethod("kineticOnStep")
+		.def("positions",&StateArrays::positions,(boost::python::arg("ids")),"Positions of bodies ``ids`` as bytes of float64 (x, y, z per body): ``numpy.frombuffer(StateArrays.positions(ids)).reshape(-1, 3)``. ValueError for an id that is not a body.").staticmethod("positions")
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+};
+REGISTER_SERIALIZABLE(StateArrays);
+
+} // namespace yade

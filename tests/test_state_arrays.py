@@ -1,0 +1,68 @@
+"""StateArrays (C++): the kinetic energy at the force step and body positions used by the
+scenarios' sampling, against the body-by-body Python sums and a closed form."""
+import types
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from yade_ext import energy, runner
+from yade_ext.scenarios import die3d
+
+
+def _impact_scene_in_motion():
+    """A 60-particle 3D impact scene (clumped punches, blocked DOFs, facets, boxes) with random
+    particle velocities and spins, some steps on: contact forces on everything."""
+    from yade import O
+    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, mode="impact", nParticles=60, dieRadius=3.0, quiet=True, vtkSnapshots=False))
+    h = die3d.build(p, die3d.fill(p))
+    rng = np.random.default_rng(3)
+    for i in h["ids"]:
+        O.bodies[i].state.vel = tuple(rng.normal(0, 1.0, 3))
+        O.bodies[i].state.angVel = tuple(rng.normal(0, 1e4, 3))
+    O.bodies[h["upper"]["id"]].state.vel = (0, 0, -3.0)
+    runner.run_steps(400)
+    return h
+
+
+def test_kinetic_on_step_equals_the_python_sum_with_clumps_and_blocked_dofs():
+    from yade import O
+    h = _impact_scene_in_motion()
+    assert O.bodies[h["upper"]["id"]].isClump and O.bodies[h["upper"]["id"]].state.blockedDOFs
+    assert max(O.forces.f(i).norm() for i in h["ids"]) > 0
+    assert_allclose(energy.kinetic_on_step(), energy.kinetic_on_step_python(O), rtol=1e-13)
+
+
+def test_kinetic_on_step_of_free_bodies_is_the_closed_form():
+    """No contact, no force: 1/2 m v^2 + 1/2 I w^2 exactly (I = 2/5 m r^2 of a sphere); a
+    non-dynamic body does not count."""
+    from yade import O, utils
+    from yade_ext import materials
+    m = materials.aluminium()
+    O.materials.append(m)
+    a = utils.sphere((0, 0, 0), 1e-4, material=m)
+    b = utils.sphere((1, 0, 0), 2e-4, material=m)
+    c = utils.sphere((2, 0, 0), 1e-4, material=m, fixed=True)
+    O.bodies.append([a, b, c])
+    a.state.vel, a.state.angVel = (1.0, -2.0, 0.5), (100.0, 0.0, -30.0)
+    b.state.vel, b.state.angVel = (0.0, 3.0, 0.0), (0.0, 50.0, 0.0)
+    c.state.vel = (5.0, 0, 0)
+    O.dt = 1e-9
+    O.engines = O.engines[:1]  # ForceResetter only: no motion, zero forces
+    runner.run_steps(1)
+    expect = 0.0
+    for body in (a, b):
+        r, mass = body.shape.radius, 4 / 3 * np.pi * body.shape.radius ** 3 * 2700
+        expect += 0.5 * mass * body.state.vel.squaredNorm() + 0.5 * 0.4 * mass * r ** 2 * body.state.angVel.squaredNorm()
+    assert_allclose(energy.kinetic_on_step(), expect, rtol=1e-12)
+
+
+def test_positions_are_the_bodies_positions_and_bad_ids_are_named():
+    from yade import O
+    from yade.wrapper import StateArrays
+    h = _impact_scene_in_motion()
+    ids = list(h["ids"])[::-1]
+    pos = np.frombuffer(StateArrays.positions(ids), dtype=np.float64).reshape(-1, 3)
+    assert_allclose(pos, [tuple(O.bodies[i].state.pos) for i in ids], rtol=0, atol=0)
+    with pytest.raises(ValueError, match=r"ids\[1\]=999999 is not a body"):
+        StateArrays.positions([ids[0], 999999])
