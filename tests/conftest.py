@@ -48,13 +48,21 @@ def fresh_scene():
 def pytest_addoption(parser):
     parser.addoption("--full-regression", action="store_true", default=False,
                      help="compare every stored reference (reference_data/), not only the fast subset")
+    parser.addoption("--table-regression", action="store_true", default=False,
+                     help="also re-run the stored table rows of the 3D die (hours; tests/test_regression_die3d.py)")
 
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "full_regression: part of the full regression set (run with --full-regression)")
+    config.addinivalue_line("markers", "table_regression: a 3D table row, hours (run with --table-regression)")
 
 
 def pytest_collection_modifyitems(config, items):
+    if not config.getoption("--table-regression"):
+        skip_table = pytest.mark.skip(reason="3D table row (hours): run with --table-regression")
+        for item in items:
+            if "table_regression" in item.keywords:
+                item.add_marker(skip_table)
     if config.getoption("--full-regression"):
         return
     skip = pytest.mark.skip(reason="full regression set: run with --full-regression")

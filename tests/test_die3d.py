@@ -252,3 +252,41 @@ def test_bad_parameters_are_named():
                     (dict(restEnergyFraction=1.0), "restEnergyFraction")]:
         with pytest.raises(ValueError, match=msg):
             die3d.build(params(**kw))
+
+
+# --- double acting --------------------------------------------------------------------------------
+
+DOUBLE_ACTING_SEEDS = (1, 2, 3)
+
+
+def _axial_profile(summary):
+    """(std/mean of the slice densities, top-half minus bottom-half mean slice density)."""
+    s = np.asarray(summary["final_slice_relative_density"])
+    half = len(s) // 2
+    return summary["axial_density_std_over_mean"], float(s[half:].mean() - s[:half].mean())
+
+
+@pytest.mark.full_regression
+def test_double_acting_compacts_more_uniformly_than_single_acting_at_the_same_energy():
+    """One 3 J/g stroke on the upper punch against 1.5 J/g from above and 1.5 J/g from below at the
+    same moment (300 particles, die radius 5 R, fill height ~ 2.3 die diameters, wall and particle
+    friction 0.1; 6 slices). With friction on the die wall the single-acting compact is densest at
+    the struck end (top half denser than the bottom half, on every seed); striking from both ends
+    makes the profile symmetric, so its top-bottom difference is smaller on every seed and its
+    axial std/mean smaller on average over the seeds (not asserted seed by seed: the slice
+    densities of 300 particles carry a packing noise of the order of the difference)."""
+    single, double = [], []
+    for seed in DOUBLE_ACTING_SEEDS:
+        base = dict(nParticles=300, dieRadius=5.0, mode="impact", restTime=2e-6, nSlices=6, seed=seed, unload=False)
+        s1 = die3d.run(params(**base, compactionEnergy=3.0))[3]
+        s2 = die3d.run(params(**base, compactionEnergy=1.5, doubleActing=True))[3]
+        single.append(_axial_profile(s1))
+        double.append(_axial_profile(s2))
+        print(f"seed {seed}: single std/mean {single[-1][0]:.4f} top-bottom {single[-1][1]:+.4f} "
+              f"final D {s1['final_relative_density']:.4f} | double std/mean {double[-1][0]:.4f} "
+              f"top-bottom {double[-1][1]:+.4f} final D {s2['final_relative_density']:.4f}")
+        assert s1["cumulative_energy_J_per_g"][-1] == pytest.approx(s2["cumulative_energy_J_per_g"][-1], rel=1e-12)
+    single, double = np.array(single), np.array(double)
+    assert (single[:, 1] > 0).all()
+    assert (np.abs(double[:, 1]) < single[:, 1]).all()
+    assert double[:, 0].mean() < single[:, 0].mean()
