@@ -206,6 +206,64 @@ def test_energy_balance_of_an_impact_with_friction_is_approximate():
 
 # --- quasi-static P(D) ----------------------------------------------------------------------------
 
+def _column_pressure(D, nz, columns, area):
+    """Static P(D) of ``columns`` frictionless columns of ``nz`` touching Al spheres (radius R) between
+    two steel punches, from contact-law.md alone: every contact of a column carries the same force F
+    (statics), loaded monotonically: Hertz F = 4/3 E* sqrt(R0) h^1.5 up to the yield overlap, then
+    F = 6 pi c^2 sigma_y R0 h (eq. 2.4-2.7); nz - 1 sphere-sphere contacts (R0 = R/2, E* of Al-Al)
+    and 2 sphere-punch contacts (R0 = R, E* of Al-steel) in series share the shortening
+    H0 - H, H0 = 2 R nz; D = solid volume / (area H)."""
+    from scipy.optimize import brentq
+    al, st = materials.ALUMINIUM, materials.STEEL
+    sy, c2 = al["yieldStress"], materials.THESIS_C2
+
+    def estar(a, b):
+        return 1.0 / ((1 - a["poisson"] ** 2) / a["young"] + (1 - b["poisson"] ** 2) / b["young"])
+
+    def overlap(F, R0, E):
+        Fy_h = R0 * (9 * math.pi * c2 * sy / (2 * E)) ** 2  # yield overlap
+        Fy = 6 * math.pi * c2 * sy * R0 * Fy_h
+        return (3 * F / (4 * E * math.sqrt(R0))) ** (2 / 3) if F <= Fy else F / (6 * math.pi * c2 * sy * R0)
+
+    solid = columns * nz * 4 / 3 * math.pi * R ** 3
+    H = solid / (area * D)
+    shortening = 2 * R * nz - H
+    F = brentq(lambda F: (nz - 1) * overlap(F, R / 2, estar(al, al)) + 2 * overlap(F, R, estar(al, st)) - shortening, 0.0, 1e3)
+    return columns * F / area
+
+
+def test_pressure_of_sphere_columns_is_the_static_solution_at_either_punch_speed():
+    """2 x 2 columns of 6 touching Al spheres in a square die (side 4.004 R: no lateral contact),
+    frictionless, pressed quasi-statically from D = pi/6 = 0.5236 to 0.57: the upper-punch pressure
+    follows the static series solution of the contact law (_column_pressure) within 2 % from
+    D = 0.53 on, at 1 m/s and at 0.5 m/s, and the two speeds agree within 2 % (rate independence
+    where no rearrangement makes the runs diverge). Checks the 3D pipeline as a whole: punch force,
+    die area, the density measure, flat-contact R0 = R, the elastic-plastic branches. (Measured
+    deviations are printed; the punch speed excites the column's elastic waves, whose force
+    amplitude ~ v sqrt(k m) is the rate effect.)"""
+    nz, gap = 6, 1.001
+    xy = [(-gap * R, -gap * R), (gap * R, -gap * R), (-gap * R, gap * R), (gap * R, gap * R)]
+    centres = [(x, y, R + 2 * R * k) for x, y in xy for k in range(nz)]
+    prof = dies.square(2 * gap * R + 0.001 * R)
+    fr = die3d.fill_from_positions(centres, np.full(len(centres), R), ["aluminium"] * len(centres), prof)
+    curves = {}
+    for v in (1.0, 0.5):
+        p = params(die="square", dieRadius=(2 * gap + 0.001), nParticles=len(centres), friction=False, wallFriction=0.0,
+                   targetDensity=0.57, punchSpeed=v, unload=False)
+        h, s, e, summary = die3d.run(p, fill_result=fr)
+        sel = s["loading_samples"]
+        curves[v] = (s["density"][sel], s["pressure"][sel])
+    area = dies.polygon_area(prof)
+    for d in (0.53, 0.54, 0.55, 0.56, 0.57):
+        static = _column_pressure(d, nz, 4, area)
+        P = {v: float(np.interp(d, *curves[v])) for v in curves}
+        print(f"D {d}: static {static:.4e} Pa, 1 m/s {P[1.0]:.4e} ({P[1.0] / static - 1:+.4f}), "
+              f"0.5 m/s {P[0.5]:.4e} ({P[0.5] / static - 1:+.4f})")
+        for v in curves:
+            assert abs(P[v] - static) < 0.02 * static, (d, v, P[v], static)
+        assert abs(P[1.0] - P[0.5]) < 0.02 * P[0.5]
+
+
 def affine_tangent_dP_dD(Z):
     """Affine (Voigt) estimate of the tangent dP/dD of uniaxial compaction for equal spheres whose Z
     contacts per particle (isotropic normals) all load plastically, F = k h with k = 6 pi c^2 sigma_y R0,
