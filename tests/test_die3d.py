@@ -330,9 +330,10 @@ def test_double_acting_compacts_more_uniformly_than_single_acting_at_the_same_en
     same moment (300 particles, die radius 5 R, fill height ~ 2.3 die diameters, wall and particle
     friction 0.1; 6 slices). With friction on the die wall the single-acting compact is densest at
     the struck end (top half denser than the bottom half, on every seed); striking from both ends
-    makes the profile symmetric, so its top-bottom difference is smaller on every seed and its
-    axial std/mean smaller on average over the seeds (not asserted seed by seed: the slice
-    densities of 300 particles carry a packing noise of the order of the difference)."""
+    makes the profile symmetric: its top-bottom difference is smaller and its axial std/mean
+    smaller, on every seed. Observed (seeds 1-3): std/mean 0.038, 0.037, 0.048 single against
+    0.024, 0.018, 0.028 double; top - bottom +0.031, +0.036, +0.028 against +0.002, +0.005, -0.004;
+    final D 0.619, 0.617, 0.611 against 0.624, 0.622, 0.614 (~8 min here)."""
     single, double = [], []
     for seed in DOUBLE_ACTING_SEEDS:
         base = dict(nParticles=300, dieRadius=5.0, mode="impact", restTime=2e-6, nSlices=6, seed=seed, unload=False)
@@ -347,4 +348,4 @@ def test_double_acting_compacts_more_uniformly_than_single_acting_at_the_same_en
     single, double = np.array(single), np.array(double)
     assert (single[:, 1] > 0).all()
     assert (np.abs(double[:, 1]) < single[:, 1]).all()
-    assert double[:, 0].mean() < single[:, 0].mean()
+    assert (double[:, 0] < single[:, 0]).all()
