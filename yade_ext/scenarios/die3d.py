@@ -139,19 +139,20 @@ DEFAULTS = dict(
     quiet=False,
 )
 
-#: Stored regression references (yade_ext.regression; tools/make_reference.sh die_3d): the fast subset only.
-#: The eight rows of scripts/tables/die_3d.table (FULL_TABLE) take hours on this machine; add FULL_TABLE to
-#: ``tables`` when they are to be stored (then tests/test_regression_die3d.py's FULL list must name them).
+FULL_TABLE = "die_3d.table"
+
+#: Stored regression references (yade_ext.regression): the small cases (``tools/make_reference.sh die_3d
+#: qs_small impact_small``, a minute) and the eight rows of scripts/tables/die_3d.table (each a long run at
+#: the default size: they are stored from a finished yade-batch / yade-sweep run of the row with
+#: ``tools/make_reference.sh die_3d --from-out ROW``, and re-run by ``tools/test.sh --table-regression -k table_row``).
 REFERENCES = dict(
-    name="die_3d", tables=[],
+    name="die_3d", tables=[FULL_TABLE],
     extra={"qs_small": dict(nParticles=60, dieRadius=3.0, targetDensity=0.62, punchSpeed=5.0, quiet=True, vtkSnapshots=False),
            "impact_small": dict(mode="impact", nParticles=60, dieRadius=3.0, compactionEnergy=0.5, quiet=True, vtkSnapshots=False,
                                 restTime=1e-6, punchSpeed=5.0)},
     summary_keys=["n_particles", "fill_relative_density", "final_relative_density", "max_upper_punch_pressure_Pa", "springback",
                   "steps", "dt_s", "pressure_at_density_Pa"],
     series_keys=["density", "upper_force", "lower_force", "die_force"])
-
-FULL_TABLE = "die_3d.table"
 
 
 def _check(p):
