@@ -151,7 +151,7 @@ REFERENCES = dict(
            "impact_small": dict(mode="impact", nParticles=60, dieRadius=3.0, compactionEnergy=0.5, quiet=True, vtkSnapshots=False,
                                 restTime=1e-6, punchSpeed=5.0)},
     summary_keys=["n_particles", "fill_relative_density", "final_relative_density", "max_upper_punch_pressure_Pa", "springback",
-                  "steps", "dt_s", "pressure_at_density_Pa"],
+                  "steps", "dt_s", "pressure_at_density_Pa", "max_relative_density", "axial_density_std_over_mean"],
     series_keys=["density", "upper_force", "lower_force", "die_force"])
 
 
