@@ -20,6 +20,8 @@ slower than 1 thread; passive waiting was 7x faster than the default in such a r
 ``quick=True``: tiny scenes (chain of 20, random 16, hex 8x8) and 200 steps, a smoke run of the
 script itself (its timings mean little: too few steps). Other subsets, e.g.
 ``cases=chain threads=2 loads=busy`` (the 1-thread idle passive baseline always runs first).
+Per row also µs per particle-step (dynamic spheres) and per contact-step (real interactions at the
+end of the timed steps).
 """
 import json
 import os
@@ -76,7 +78,11 @@ def run_worker():
     t0, c0 = time.perf_counter(), time.process_time()
     runner.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    from yade.wrapper import Sphere
+    particles = sum(1 for body in O.bodies if body is not None and isinstance(body.shape, Sphere) and body.dynamic)
+    contacts = O.interactions.countReal()
     print("BENCH " + json.dumps(dict(threads=O.numThreads, steps=steps, wall_s=wall, cpu_s=cpu, bodies=len(O.bodies),
+                                     particles=particles, contacts_at_end=contacts,
                                      wait_policy=os.environ.get("OMP_WAIT_POLICY"), load=os.getloadavg()[0])))
 
 
@@ -111,7 +117,8 @@ def run_parent():
           + (" (quick: tiny scenes, timings meaningless)" if b.quick else ""))
     for case in cases:
         print(f"\n{case}:")
-        print(f"  {'threads':>7} {'load':>5} {'policy':>8} {'wall s':>8} {'steps/s':>9} {'CPU/wall':>8} {'wall/base':>9}")
+        print(f"  {'threads':>7} {'load':>5} {'policy':>8} {'wall s':>8} {'steps/s':>9} {'µs/p-step':>9} {'µs/c-step':>9} "
+              f"{'CPU/wall':>8} {'wall/base':>9}")
         # the baseline first, so every other row can be compared with it as soon as it is printed
         configs = [(1, "idle", "passive")] + [(n, ld, pol) for n in threads for ld in loads for pol in policies
                                               if (n, ld, pol) != (1, "idle", "passive")]
@@ -121,7 +128,9 @@ def run_parent():
             if base is None:
                 base = res
             # CPU/wall: ~N for N threads on an idle machine (spinning counts as CPU time too)
+            per_step = res["wall_s"] / res["steps"] * 1e6
             print(f"  {res['threads']:>7} {ld:>5} {pol:>8} {res['wall_s']:8.3f} {res['steps'] / res['wall_s']:9.0f} "
+                  f"{per_step / max(res['particles'], 1):9.3f} {per_step / max(res['contacts_at_end'], 1):9.3f} "
                   f"{res['cpu_s'] / res['wall_s']:8.2f} {res['wall_s'] / base['wall_s']:9.2f}"
                   f"   ({res['bodies']} bodies, OMP_WAIT_POLICY={res['wait_policy']}, load {res['load']:.2f})")
 
