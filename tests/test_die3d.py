@@ -274,29 +274,38 @@ def affine_tangent_dP_dD(Z):
     return 0.9 * Z * materials.THESIS_C2 * materials.ALUMINIUM["yieldStress"]
 
 
+RATE_SEEDS = (1, 2, 3)
+
+
 @pytest.mark.full_regression
-def test_quasistatic_pressure_is_rate_independent_and_below_the_affine_estimate():
-    """P(D) at the default punch speed 1 m/s and at half of it (200 particles, die radius 5 R, to
-    relative density 0.70): the pressures at 0.60, 0.65 and 0.70 differ by < 2 %. (Measured at 2 vs
-    1 m/s: 7 % at 0.60, 49.3 vs 46.0 MPa: 2 m/s is not quasi-static in this narrow die.) The tangent
-    dP/dD near 0.65 lies below the affine estimate (an upper bound: it ignores the non-affine
-    relaxation of the particles, which lowers the stiffness of a network of springs) and above a
-    tenth of it."""
-    res = {}
-    for v in (1.0, 0.5):
-        h, s, e, summary = die3d.run(params(**SMALL, targetDensity=0.70, punchSpeed=v, unload=False))
-        sel = s["loading_samples"]
-        res[v] = (s["density"][sel], s["pressure"][sel], s["coordination"][sel], summary)
+def test_quasistatic_pressure_of_random_packings_is_rate_independent_on_average_and_below_the_affine_estimate():
+    """P(D) of random packings at the default punch speed 1 m/s and at half of it (200 particles,
+    die radius 5 R, friction 0.1, to D = 0.70), seeds 1-3: the seed means at D = 0.60, 0.65, 0.70
+    differ by < 2 % (observed +1.2 %, +0.4 %, +0.8 %). Seed by seed they differ by up to 3-4 %, as
+    much as two seeds at one speed do after their rearrangements diverge (seed-to-seed scatter
+    8 % at 0.60, 3.5 % at 0.65, 2.5 % at 0.70: standard errors of the mean difference 7.9 %, 2.9 %,
+    1.5 %), so at this size rate independence can be shown on the mean only; pointwise it is shown
+    on the sphere columns (test above). The tangent dP/dD near 0.65 (0.5 m/s, each seed) lies below
+    the affine estimate (an upper bound: it ignores the non-affine relaxation of the particles,
+    which lowers the stiffness of a network of springs) and above a tenth of it (observed 0.72,
+    0.76, 0.69 of it, Z = 5.9, 6.1, 5.8). 25 min on this machine with two other runs going."""
+    curves = {}
+    for seed in RATE_SEEDS:
+        for v in (1.0, 0.5):
+            h, s, e, summary = die3d.run(params(**SMALL, targetDensity=0.70, punchSpeed=v, unload=False, seed=seed))
+            sel = s["loading_samples"]
+            curves[seed, v] = (s["density"][sel], s["pressure"][sel], s["coordination"][sel])
     for d in (0.60, 0.65, 0.70):
-        P1, P05 = (float(np.interp(d, res[v][0], res[v][1])) for v in (1.0, 0.5))
-        print(f"P({d}) at 1 m/s {P1:.4e} Pa, at 0.5 m/s {P05:.4e} Pa, difference {abs(P1 - P05) / P05:.4f}")
-        assert abs(P1 - P05) < 0.02 * P05, (d, P1, P05)
-    D, P, Z, summary = res[0.5]
-    print("inertia numbers", summary["inertia_number_at_density"])
-    slope = (np.interp(0.67, D, P) - np.interp(0.63, D, P)) / 0.04
-    affine = affine_tangent_dP_dD(float(np.interp(0.65, D, Z)))
-    print(f"dP/dD measured {slope:.3e} Pa, affine {affine:.3e} Pa (Z {np.interp(0.65, D, Z):.2f}), ratio {slope / affine:.3f}")
-    assert 0.1 * affine < slope < affine
+        P = {v: np.array([np.interp(d, *curves[seed, v][:2]) for seed in RATE_SEEDS]) for v in (1.0, 0.5)}
+        diff = P[1.0].mean() / P[0.5].mean() - 1
+        print(f"P({d}): 1 m/s {P[1.0] / 1e6} MPa, 0.5 m/s {P[0.5] / 1e6} MPa, seed means differ by {diff:+.4f}")
+        assert abs(diff) < 0.02, (d, P)
+    for seed in RATE_SEEDS:
+        D, P, Z = curves[seed, 0.5]
+        slope = (np.interp(0.67, D, P) - np.interp(0.63, D, P)) / 0.04
+        affine = affine_tangent_dP_dD(float(np.interp(0.65, D, Z)))
+        print(f"seed {seed}: dP/dD {slope:.3e} Pa, affine {affine:.3e} Pa (Z {np.interp(0.65, D, Z):.2f}), ratio {slope / affine:.3f}")
+        assert 0.1 * affine < slope < affine
 
 
 # --- bad input ----------------------------------------------------------------------------------
