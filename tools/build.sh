@@ -82,7 +82,15 @@ build_yade() {
     log "extracting into $YADE_SRC"
     tar -xjf "$tarball" -C "$YADE_DIR"
     mv "$YADE_DIR/trunk-${YADE_VERSION}" "$YADE_SRC"
-    export CCACHE_DIR="$YADE_CACHE_ROOT/ccache" CCACHE_MAXSIZE=5G
+    local patch
+    for patch in "$YADE_PATCH_DIR"/*.patch; do
+        [[ -f "$patch" ]] || continue
+        log "patching YADE: $(basename "$patch")"
+        patch -d "$YADE_SRC" -p1 --forward --quiet < "$patch" || { log "ERROR: $patch does not apply"; exit 1; }
+    done
+    # paths relative to the build's own folder in ccache's keys: another cache key (other options or
+    # patches) reuses the objects of the files it does not change
+    export CCACHE_DIR="$YADE_CACHE_ROOT/ccache" CCACHE_MAXSIZE=5G CCACHE_BASEDIR="$YADE_DIR" CCACHE_NOHASHDIR=1
     log "configuring YADE: ${YADE_CMAKE_OPTIONS[*]}"
     cmake -S "$YADE_SRC" -B "$YADE_BUILD" -G Ninja \
         -DCMAKE_INSTALL_PREFIX="$YADE_INSTALL" \

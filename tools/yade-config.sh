@@ -19,7 +19,11 @@ YADE_CMAKE_OPTIONS=(
 )
 
 YADE_CACHE_ROOT="${YADE_EXT_CACHE:-/var/cache/yade_ext}"
-YADE_KEY="yade-${YADE_VERSION}-$(printf '%s\n' "${YADE_CMAKE_OPTIONS[@]}" | sha256sum | cut -c1-12)"
+# Patches applied to YADE's source before the build (tools/yade-patches/*.patch, in name order; each
+# says why in its own comments). They are part of the cache key: a changed patch set builds anew.
+YADE_PATCH_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/yade-patches"
+YADE_PATCHES_HASH="$(cat "$YADE_PATCH_DIR"/*.patch 2>/dev/null | sha256sum | cut -c1-12)"
+YADE_KEY="yade-${YADE_VERSION}-$( { printf '%s\n' "${YADE_CMAKE_OPTIONS[@]}"; echo "patches $YADE_PATCHES_HASH"; } | sha256sum | cut -c1-12)"
 YADE_DIR="$YADE_CACHE_ROOT/$YADE_KEY"
 YADE_SRC="$YADE_DIR/src"
 YADE_BUILD="$YADE_DIR/build"
