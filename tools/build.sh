@@ -88,9 +88,9 @@ build_yade() {
         log "patching YADE: $(basename "$patch")"
         patch -d "$YADE_SRC" -p1 --forward --quiet < "$patch" || { log "ERROR: $patch does not apply"; exit 1; }
     done
-    # paths relative to the build's own folder in ccache's keys: another cache key (other options or
-    # patches) reuses the objects of the files it does not change
-    export CCACHE_DIR="$YADE_CACHE_ROOT/ccache" CCACHE_MAXSIZE=5G CCACHE_BASEDIR="$YADE_DIR" CCACHE_NOHASHDIR=1
+    # (ccache helps only a rebuild in the same folder: the unity sources include YADE's files by
+    # absolute path, so another cache key, i.e. other options or patches, compiles everything again)
+    export CCACHE_DIR="$YADE_CACHE_ROOT/ccache" CCACHE_MAXSIZE=5G
     log "configuring YADE: ${YADE_CMAKE_OPTIONS[*]}"
     cmake -S "$YADE_SRC" -B "$YADE_BUILD" -G Ninja \
         -DCMAKE_INSTALL_PREFIX="$YADE_INSTALL" \
