@@ -87,7 +87,7 @@ def run_yade(functors=None):
     h = die3d.build(p, fr)
     O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
     O.trackEnergy = False
-    O.engines = engines.standard_engines(functors=functors) if functors else engines.standard_engines()
+    O.engines = engines.standard_engines(functors=functors)  # the scenario's recorders left out
     runner.run_steps(200)
     t0 = time.perf_counter()
     runner.run_steps(b.steps)

@@ -221,8 +221,8 @@ def _column_pressure(D, nz, columns, area):
         return 1.0 / ((1 - a["poisson"] ** 2) / a["young"] + (1 - b["poisson"] ** 2) / b["young"])
 
     def overlap(F, R0, E):
-        Fy_h = R0 * (9 * math.pi * c2 * sy / (2 * E)) ** 2  # yield overlap
-        Fy = 6 * math.pi * c2 * sy * R0 * Fy_h
+        h_yield = R0 * (9 * math.pi * c2 * sy / (2 * E)) ** 2
+        Fy = 6 * math.pi * c2 * sy * R0 * h_yield
         return (3 * F / (4 * E * math.sqrt(R0))) ** (2 / 3) if F <= Fy else F / (6 * math.pi * c2 * sy * R0)
 
     solid = columns * nz * 4 / 3 * math.pi * R ** 3

@@ -41,7 +41,7 @@ def stored_run(desc):
     rows = {}
     for table in cfg["tables"]:
         for row in TableParamReader(str(regression.ROOT / "scripts" / "tables" / table)).paramDict().values():
-            rows[row["description"]] = {k: v for k, v in row.items() if k != "description" and not k.startswith("!")}
+            rows[row["description"]] = output.row_values(row)
     if desc not in rows:
         raise SystemExit(f"make_reference: --from-out is for table rows; {desc} is not one")
     if record.get("row") != rows[desc] or record.get("argv"):

@@ -27,6 +27,13 @@ def out_root():
 PARAMS_FILE = "params.json"
 
 
+def row_values(row):
+    """A yade-batch table row's parameter values as written (YADE's TableParamReader dict): without
+    the description and the ``!`` columns (environment, not parameters). What params.json records
+    and what yade-sweep and make_reference compare with it."""
+    return {k: v for k, v in row.items() if k != "description" and not k.startswith("!")}
+
+
 def run_parameters():
     """What this run was started with: the yade-batch row named by $YADE_BATCH (``table:line``, as
     YADE's readParamsFromTable reads it) with its values as written in the table (``!`` columns and
@@ -38,7 +45,7 @@ def run_parameters():
         table, line = batch.rsplit(":", 1)
         values = TableParamReader(table).paramDict()[int(line)]
         record.update(table=os.path.abspath(table), line=int(line), description=values["description"],
-                      row={k: v for k, v in values.items() if k != "description" and not k.startswith("!")})
+                      row=row_values(values))
     return record
 
 

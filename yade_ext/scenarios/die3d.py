@@ -779,6 +779,7 @@ def _at_density(D, values, key):
 
 def _analyse(p, h, c, info):
     from yade import O
+    from yade.wrapper import StateArrays
     rows = c.rows
     t = np.array([r["t"] for r in rows])
     D = np.array([r["density"] for r in rows])
@@ -823,7 +824,7 @@ def _analyse(p, h, c, info):
     rest_ends = [i for i in range(len(rows)) if rows[i]["phase"].startswith("rest")
                  and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]
     # radial rings at the end (cylinder-like dies: rings up to the largest profile radius)
-    pos = np.array([tuple(O.bodies[i].state.pos) for i in h["ids"]])
+    pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
     r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
     ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings)
     ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
