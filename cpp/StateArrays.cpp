@@ -31,15 +31,33 @@ Real StateArrays::kineticOnStep()
 	return total;
 }
 
+namespace {
+	const Body& bodyOrThrow(const Scene& scene, const std::vector<int>& ids, size_t k, const char* caller)
+	{
+		const int id = ids[k];
+		if (id < 0 || id >= (int)scene.bodies->size() || !(*scene.bodies)[id])
+			throw std::invalid_argument(std::string("StateArrays.") + caller + ": ids[" + std::to_string(k) + "]=" + std::to_string(id) + " is not a body");
+		return *(*scene.bodies)[id];
+	}
+}
+
+Real StateArrays::translationalKinetic(const std::vector<int>& ids)
+{
+	const Scene& scene = *Omega::instance().getScene();
+	Real         total = 0;
+	for (size_t k = 0; k < ids.size(); ++k) {
+		const State& s = *bodyOrThrow(scene, ids, k, "translationalKinetic").state;
+		total += 0.5 * s.mass * s.vel.squaredNorm();
+	}
+	return total;
+}
+
 boost::python::object StateArrays::positions(const std::vector<int>& ids)
 {
 	Scene*              scene = Omega::instance().getScene().get();
 	std::vector<double> xyz(3 * ids.size());
 	for (size_t k = 0; k < ids.size(); ++k) {
-		const int id = ids[k];
-		if (id < 0 || id >= (int)scene->bodies->size() || !(*scene->bodies)[id])
-			throw std::invalid_argument("StateArrays.positions: ids[" + std::to_string(k) + "]=" + std::to_string(id) + " is not a body");
-		const Vector3r& p = (*scene->bodies)[id]->state->pos;
+		const Vector3r& p = bodyOrThrow(*scene, ids, k, "positions").state->pos;
 		for (int i = 0; i < 3; ++i)
 			xyz[3 * k + i] = static_cast<double>(p[i]);
 	}

@@ -19,12 +19,16 @@ public:
 	static Real kineticOnStep();
 	//! Positions of bodies ``ids`` as float64 bytes (x0 y0 z0 x1 ...), for numpy.frombuffer.
 	static boost::python::object positions(const std::vector<int>& ids);
+	//! Translational kinetic energy of bodies ``ids`` at their current (mid-step) velocities:
+	//! sum of 1/2 m v.v, in the order of ``ids`` (the 3D impact's stroke-end test, every sample).
+	static Real translationalKinetic(const std::vector<int>& ids);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(StateArrays,Serializable,"Scene state read in C++ for the scenarios' sampling (static functions): :yref:`kineticOnStep<StateArrays.kineticOnStep>` and :yref:`positions<StateArrays.positions>`.",
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(StateArrays,Serializable,"Scene state read in C++ for the scenarios' sampling (static functions): :yref:`kineticOnStep<StateArrays.kineticOnStep>`, :yref:`positions<StateArrays.positions>` and :yref:`translationalKinetic<StateArrays.translationalKinetic>`.",
 		/*attrs*/,
 		/*ctor*/,
 		.def("kineticOnStep",&StateArrays::kineticOnStep,"Kinetic energy [J] at the last force evaluation: sum over dynamic bodies (clump members excluded: their clump's slot holds their forces) of 1/2 m v(n+1/2).(v(n+1/2) - F dt/m) on free DOFs, and the same for rotations with the principal inertia (see yade_ext.energy.kinetic_on_step).").staticmethod("kineticOnStep")
 		.def("positions",&StateArrays::positions,(boost::python::arg("ids")),"Positions of bodies ``ids`` as bytes of float64 (x, y, z per body): ``numpy.frombuffer(StateArrays.positions(ids)).reshape(-1, 3)``. ValueError for an id that is not a body.").staticmethod("positions")
+		.def("translationalKinetic",&StateArrays::translationalKinetic,(boost::python::arg("ids")),"Translational kinetic energy [J] of bodies ``ids`` at their current velocities, sum of 1/2 m v.v in the order of ``ids`` (no rotation, no leapfrog correction). ValueError for an id that is not a body.").staticmethod("translationalKinetic")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

@@ -66,3 +66,19 @@ def test_positions_are_the_bodies_positions_and_bad_ids_are_named():
     assert_allclose(pos, [tuple(O.bodies[i].state.pos) for i in ids], rtol=0, atol=0)
     with pytest.raises(ValueError, match=r"ids\[1\]=999999 is not a body"):
         StateArrays.positions([ids[0], 999999])
+
+
+def test_translational_kinetic_is_the_body_by_body_sum_and_bad_ids_are_named():
+    """The stroke-end test's sum (die3d._elements_released): 1/2 m v.v over the ids given, in
+    numpy from the bodies' masses and velocities; rotation does not count."""
+    from yade import O
+    from yade.wrapper import StateArrays
+    h = _impact_scene_in_motion()
+    ids = list(h["ids"])
+    mass = np.array([O.bodies[i].state.mass for i in ids])
+    vel = np.array([tuple(O.bodies[i].state.vel) for i in ids])
+    assert np.abs(vel).max() > 0
+    assert_allclose(StateArrays.translationalKinetic(ids), 0.5 * np.sum(mass * np.sum(vel ** 2, axis=1)), rtol=1e-13)
+    assert StateArrays.translationalKinetic([]) == 0.0
+    with pytest.raises(ValueError, match=r"ids\[2\]=-1 is not a body"):
+        StateArrays.translationalKinetic(ids[:2] + [-1])

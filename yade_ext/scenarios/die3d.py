@@ -638,8 +638,10 @@ def _elements_released(c, stroke_input):
     up, low = O.bodies[h["upper"]["id"]], O.bodies[h["lower"]["id"]]
     if not ((up.dynamic and up.state.vel[2] < 0) or (low.dynamic and low.state.vel[2] > 0)):
         return True
-    kinetic = sum(0.5 * b.state.mass * b.state.vel.squaredNorm() for b in (up, low) if b.dynamic)
-    kinetic += sum(0.5 * O.bodies[i].state.mass * O.bodies[i].state.vel.squaredNorm() for i in h["ids"])
+    from yade.wrapper import StateArrays
+    # the particles' sum in C++: a Python loop over 3000 bodies took ~20 ms at every sample
+    kinetic = StateArrays.translationalKinetic([b.id for b in (up, low) if b.dynamic])
+    kinetic += StateArrays.translationalKinetic(h["ids"])
     return kinetic < c.p.restEnergyFraction * stroke_input
 
 
