@@ -155,6 +155,17 @@ REFERENCES = dict(
     series_keys=["density", "upper_force", "lower_force", "die_force"])
 
 
+#: The 3D case of the time-step study (yade_ext.convergence, scripts/timestep_study.py): one impact
+#: stroke of the default energy (5 J/g at 10 m/s) on 300 particles in a 5 R cylinder, rest and unloading;
+#: the reported quantities are the compact's densities (largest, after the stroke, unloaded), the
+#: peak upper-punch pressure and the springback.
+TIMESTEP_STUDY = (
+    dict(mode="impact", nParticles=300, dieRadius=5.0, restTime=2e-6, quiet=True, vtkSnapshots=False),
+    lambda s: dict(max_relative_density=s["max_relative_density"],
+                   stroke_relative_density=s["stroke_relative_densities"][-1],
+                   final_relative_density=s["final_relative_density"],
+                   max_upper_punch_pressure=s["max_upper_punch_pressure_Pa"], springback=s["springback"]))
+
 def _check(p):
     if p.mode not in MODES:
         raise ValueError(f"mode={p.mode!r} must be one of {MODES}")
