@@ -25,6 +25,15 @@ namespace {
 	std::string       raisedMessage; // last fault thrown by the engine, for runner.run_steps
 	std::atomic<bool> faultPending { false };
 
+	// The energy names, built once: EnergyTracker::add takes a const std::string&, and a literal
+	// longer than the small-string buffer (15 characters: "plasticDissipation",
+	// "frictionDissipation") was a malloc and a free per contact and step (perf: ~6 % of a dense 3D
+	// impact step).
+	const std::string elasticStoredName       = "elasticStored";
+	const std::string plasticDissipationName  = "plasticDissipation";
+	const std::string adhesionWorkName        = "adhesionWork";
+	const std::string frictionDissipationName = "frictionDissipation";
+
 	std::string materialName(const Material& m)
 	{
 		std::ostringstream o;
@@ -358,7 +367,7 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyId
 	const std::lock_guard<std::mutex> lock(energyMutex);
 	if (energyIdsIter.load(std::memory_order_relaxed) == iter) return;
 	EnergyTracker& e      = *scene->energy;
-	auto           lookup = [&](const char* name, int& ix, bool reset) {
+	auto           lookup = [&](const std::string& name, int& ix, bool reset) {
                 const auto f = e.names.find(name);
                 if (f != e.names.end()) ix = f->second; // also after O.energy.clear(): never a stale slot
                 else {
@@ -366,10 +375,10 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyId
                         e.findId(name, ix, reset);
                 }
 	};
-	lookup("elasticStored", elasticIx, true);
-	lookup("plasticDissipation", plasticIx, false);
-	lookup("adhesionWork", adhesionIx, false);
-	lookup("frictionDissipation", frictionIx, false);
+	lookup(elasticStoredName, elasticIx, true);
+	lookup(plasticDissipationName, plasticIx, false);
+	lookup(adhesionWorkName, adhesionIx, false);
+	lookup(frictionDissipationName, frictionIx, false);
 	energyIdsIter.store(iter, std::memory_order_release);
 }
 
@@ -418,8 +427,8 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 		phys->adhesionWork += dAdh;
 		phys->frictionDissipation += dFriction;
 		if (track) {
-			if (dAdh != 0) scene->energy->add(dAdh, "adhesionWork", adhesionIx, false);
-			if (dFriction != 0) scene->energy->add(dFriction, "frictionDissipation", frictionIx, false);
+			if (dAdh != 0) scene->energy->add(dAdh, adhesionWorkName, adhesionIx, false);
+			if (dFriction != 0) scene->energy->add(dFriction, frictionDissipationName, frictionIx, false);
 		}
 		phys->prevOverlap       = h;
 		phys->prevAdhesionForce = 0;
@@ -509,10 +518,10 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 
 	if (track) {
 		phys->elasticEnergy = epa::elasticEnergy(k, hist, h) + eTangential;
-		scene->energy->add(phys->elasticEnergy, "elasticStored", elasticIx, /*reset every step*/ true);
-		if (dPlastic != 0) scene->energy->add(dPlastic, "plasticDissipation", plasticIx, false);
-		if (dAdh != 0) scene->energy->add(dAdh, "adhesionWork", adhesionIx, false);
-		if (dFriction != 0) scene->energy->add(dFriction, "frictionDissipation", frictionIx, false);
+		scene->energy->add(phys->elasticEnergy, elasticStoredName, elasticIx, /*reset every step*/ true);
+		if (dPlastic != 0) scene->energy->add(dPlastic, plasticDissipationName, plasticIx, false);
+		if (dAdh != 0) scene->energy->add(dAdh, adhesionWorkName, adhesionIx, false);
+		if (dFriction != 0) scene->energy->add(dFriction, frictionDissipationName, frictionIx, false);
 	}
 
 	// ---- apply at the contact point (torques matter for 3D runs with rotations)
