@@ -13,9 +13,8 @@ def pressure_density(path, s, summary, title=""):
     unl = ph == "unloading"
     if unl.any():
         ax.plot(D[unl], P[unl], ".-", ms=2, lw=0.8, label="unloading")
-    ej = ph == "ejection"
-    if ej.any():
-        ax.plot(D[ej], P[ej], ".", ms=2, label="ejection")
+    # no ejection here: the upper punch is lifted away by then, so neither its pressure nor the gap
+    # density means anything (the ejection force is in punch_forces and the summary)
     lower = s["lower_force"] / summary["die_area_m2"] * 1e-6
     ax.plot(D[load], lower[load], ":", lw=0.8, label="lower punch (loading)")
     ax.set_xlabel("relative density")
