@@ -25,7 +25,7 @@ def run_collision(v, adhesion, dt_factor, max_steps=200000):
         ts.append(O.time)
         hs.append(h)
         totals.append(energy.total_on_step())
-        tracker_totals.append(energy.total())
+        tracker_totals.append(energy.tracker_total())
         if h > 0:
             started = True
         if started and h < -1e-3 * scenes.R:

@@ -82,3 +82,27 @@ def test_translational_kinetic_is_the_body_by_body_sum_and_bad_ids_are_named():
     assert StateArrays.translationalKinetic([]) == 0.0
     with pytest.raises(ValueError, match=r"ids\[2\]=-1 is not a body"):
         StateArrays.translationalKinetic(ids[:2] + [-1])
+
+
+def test_reported_kinetic_energy_leaves_out_a_kinematic_body():
+    """A box moved at an imposed 1 m/s (non-dynamic, 1 kg, like the quasi-static punch) beside a
+    free sphere: YADE's tracker counts the box's 1/2 m v^2 = 0.5 J, which no contact ever
+    received; the energies the summaries report (energy.energies) hold the sphere's alone, the
+    closed form 1/2 m v^2."""
+    from yade import O, utils
+    from yade.wrapper import ForceResetter, NewtonIntegrator
+    from yade_ext import materials
+    m = materials.aluminium()
+    O.materials.append(m)
+    sphere = utils.sphere((0, 0, 0), 1e-4, material=m)
+    box = utils.box((1, 0, 0), (0.1, 0.1, 0.1), material=m, fixed=True)
+    O.bodies.append([sphere, box])
+    box.state.mass, box.state.vel = 1.0, (0, 0, -1.0)
+    sphere.state.vel = (2.0, 0, 0)
+    O.engines = [ForceResetter(), NewtonIntegrator(damping=0)]
+    O.trackEnergy, O.dt = True, 1e-9
+    runner.run_steps(3)
+    sphere_ke = 0.5 * (4 / 3 * np.pi * 1e-12 * 2700) * 4.0
+    assert_allclose(energy.tracker_energies()["kinetic"], 0.5 + sphere_ke, rtol=1e-12)
+    assert_allclose(energy.energies()["kinetic"], sphere_ke, rtol=1e-12)
+    assert_allclose(energy.total(), sphere_ke, rtol=1e-12)

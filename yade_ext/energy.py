@@ -1,26 +1,45 @@
 """Energy bookkeeping from YADE's energy tracker (O.trackEnergy must be True).
 
 The contact law reports ``elasticStored`` (reset every step), ``plasticDissipation``,
-``adhesionWork`` and ``frictionDissipation`` (cumulative); NewtonIntegrator reports ``kinetic``.
-Kinetic + these is conserved: :func:`total` at any time equals the initial kinetic energy
-(plus work of gravity/imposed motions, which our scenes do not have unless stated).
+``adhesionWork`` and ``frictionDissipation`` (cumulative). The kinetic term of every balance is
+:func:`kinetic_on_step`: the dynamic bodies only, paired with the step's contact forces.
+YADE's own ``kinetic`` (NewtonIntegrator) differs on two counts: it takes v(n-1/2), half a step
+off the contact energies, and it counts every moving body, also a kinematic one whose motion is
+imposed (the quasi-static punch, a 1 kg box at 1 m/s: 0.5 J that no contact ever received).
+:func:`energies` and :func:`total` therefore use :func:`kinetic_on_step`; :func:`tracker_energies`
+keeps YADE's raw values for comparison.
 """
 from . import ENERGY_NAMES
 
 ALL_NAMES = ("kinetic",) + ENERGY_NAMES
 
 
-def energies(omega=None):
-    """Dict of the tracked energies [J] (missing ones are 0)."""
+def tracker_energies(omega=None):
+    """YADE's tracked energies as they stand [J] (missing ones are 0): ``kinetic`` is
+    NewtonIntegrator's, v(n-1/2) of every moving body, kinematic ones included."""
     if omega is None:
         from yade import O as omega
     d = dict(omega.energy.items())
     return {n: float(d.get(n, 0.0)) for n in ALL_NAMES}
 
 
+def energies(omega=None):
+    """The energies of the balance [J]: ``kinetic`` = :func:`kinetic_on_step` (dynamic bodies),
+    the contact law's stored and dissipated energies from the tracker (missing ones are 0)."""
+    e = tracker_energies(omega)
+    e["kinetic"] = float(kinetic_on_step(omega))
+    return e
+
+
 def total(omega=None):
-    """Kinetic + stored + dissipated energy [J]."""
+    """Kinetic (:func:`kinetic_on_step`) + stored + dissipated energy [J]; equals the initial
+    kinetic energy plus the work put in from outside (imposed motions), to O(dt^2)."""
     return sum(energies(omega).values())
+
+
+def tracker_total(omega=None):
+    """:func:`total` with YADE's own kinetic energy (the O(F v dt) mismatch, kinematic bodies)."""
+    return sum(tracker_energies(omega).values())
 
 
 def relative_balance_error(initial, omega=None):
@@ -78,6 +97,5 @@ def kinetic_on_step_python(omega=None):
 
 
 def total_on_step(omega=None):
-    """:func:`kinetic_on_step` + the contact law's stored and dissipated energies [J]."""
-    e = energies(omega)
-    return kinetic_on_step(omega) + sum(e[n] for n in ENERGY_NAMES)
+    """:func:`total` (the name the scenarios' balances were written with)."""
+    return total(omega)

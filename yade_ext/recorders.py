@@ -38,7 +38,7 @@ class EnergySeries:
         from yade import O
         from . import energy
         e = energy.energies()
-        e["kinetic_on_step"] = energy.kinetic_on_step()
+        e["kinetic_on_step"] = e["kinetic"]  # the series files' name for it: energies() reports the balance's kinetic term
         e["t"] = O.time
         self.rows.append(e)
 
