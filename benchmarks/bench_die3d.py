@@ -4,7 +4,7 @@ of the quasi-static and impact scenes with 1 and 2 OpenMP threads, where the tim
 punch-work engine KinematicWork; plus the Python state sampling of the run loop), our law against YADE's
 Hertz-Mindlin on the same scene, and the peak resident memory.
 
-    bin/yade -n -x benchmarks/bench_die3d.py [nParticles=3000] [steps=3000] [threads='1,2']
+    bin/yade -n -x benchmarks/bench_die3d.py [nParticles=3000] [steps=3000] [threads='1,2'] [denseDensity=0.72]
 
 Each thread count runs in its own ``bin/yade -n -jN`` process (YADE fixes the thread count at
 start; the script re-launches itself with ``worker=N``). A worker: (1) the fill of the scenario's
@@ -14,7 +14,8 @@ timed); (2) the quasi-static scene: ``steps`` steps after 200 warm-up steps, per
 quasi-static scene with Ip2_FrictMat_FrictMat_MindlinPhys + Law2_ScGeom_MindlinPhys_Mindlin in
 place of our Ip2/Law2 (same geometry, collider, integrator, recorder; our materials are FrictMats),
 alternating with ours ``repeats`` times, best of each; (5) the cost of one Python state sample
-(density, overlaps, slice stresses) times the samples per step of each mode. The parent prints
+(density, overlaps, slice stresses) times the samples per step of each mode; (6) unless
+``denseDensity=0``, the same at compaction density (:func:`dense`). The parent prints
 the projected time of ``qs_cylinder`` to relative density 0.85 (goal <= 10 min) and of one impact
 stroke of ``strokeSteps`` steps (goal <= 5 min) from the measured step rates. Not a test: numbers only.
 """
@@ -35,20 +36,16 @@ from yade_ext.scenarios import die3d
 ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
 SCRIPT = ROOT / "benchmarks" / "bench_die3d.py"
 
-b = params.read_params(dict(nParticles=3000, steps=3000, repeats=2, threads="1,2", strokeSteps=60000, worker=0))
+b = params.read_params(dict(nParticles=3000, steps=3000, repeats=2, threads="1,2", strokeSteps=60000, worker=0,
+                             denseDensity=0.72, denseSpeed=10.0))
 
 
 def scenario(**kw):
     return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, **kw))
 
 
-def timed(p, steps, functors=None):
-    """(seconds per step, {engine: seconds per step}) over ``steps`` steps of the scene of ``p``."""
-    fr = die3d.fill(p)
-    h = die3d.build(p, fr)
-    if functors is not None:
-        O.engines = engines.standard_engines(extra=[h["series"].engine, h["work"]], functors=functors)
-    runner.run_steps(200)
+def profile(steps):
+    """(wall seconds per step, {engine: seconds per step}) over the next ``steps`` steps."""
     O.timingEnabled = True
     for e in O.engines:
         e.execTime = 0
@@ -57,12 +54,66 @@ def timed(p, steps, functors=None):
     wall = (time.perf_counter() - t0) / steps
     prof = {f"{i}:{e.__class__.__name__}": e.execTime * 1e-9 / steps for i, e in enumerate(O.engines)}
     O.timingEnabled = False
+    return wall, prof
+
+
+def real_contacts():
+    return sum(1 for i in O.interactions if i.isReal)
+
+
+def timed(p, steps, functors=None):
+    """(seconds per step, {engine: seconds per step}, Python sampling per step, particles, dt,
+    contacts) over ``steps`` steps of the scene of ``p`` built from its fill."""
+    fr = die3d.fill(p)
+    h = die3d.build(p, fr)
+    if functors is not None:
+        O.engines = engines.standard_engines(extra=[h["series"].engine, h["work"]], functors=functors)
+    runner.run_steps(200)
+    wall, prof = profile(steps)
     comp = die3d.Compaction(p, h)
     t1 = time.perf_counter()
     for _ in range(5):
         comp.sample()
     sample_cost = (time.perf_counter() - t1) / 5
-    return wall, prof, sample_cost / comp.chunk, len(h["ids"]), O.dt, sum(1 for i in O.interactions if i.isReal)
+    return wall, prof, sample_cost / comp.chunk, len(h["ids"]), O.dt, real_contacts()
+
+
+def dense(steps, functors):
+    """The step at compaction density. The quasi-static scene is pressed (punch at
+    ``denseSpeed``, not timed) to relative density ``denseDensity``; then (1) our law as the
+    table rows run it: the punch continues at the rows' 1 m/s, ``steps`` steps; (2) ours against
+    Hertz-Mindlin on the same frozen packing: every particle's DOFs blocked and the punch stopped,
+    the interactions cleared so that each law builds its own on the same overlaps (Hertz-Mindlin
+    could not take over our plastic contacts in motion: elastic at 0.3 R overlaps, the packing
+    would explode), ``steps`` steps each, alternating ``repeats`` times, best of each."""
+    p = scenario(punchSpeed=b.denseSpeed, unload=False)
+    h = die3d.build(p, die3d.fill(p))
+    c = die3d.Compaction(p, h)
+    t0 = time.perf_counter()
+    c.advance("loading", lambda: c.density() >= b.denseDensity, p.maxTime, lambda: ("", None, None))
+    made = dict(wall_s=time.perf_counter() - t0, steps=O.iter, density=c.density())
+    upper = O.bodies[h["upper"]["id"]]
+    upper.state.vel = (0, 0, -die3d.DEFAULTS["punchSpeed"])
+    runner.run_steps(200)
+    moving_wall, moving_prof = profile(steps)
+    moving = dict(s_per_step=moving_wall, profile=moving_prof, contacts=real_contacts(), max_overlap=c.rows[-1]["max_overlap"])
+    upper.state.vel = (0, 0, 0)
+    for i in h["ids"]:
+        st = O.bodies[i].state
+        st.blockedDOFs, st.vel, st.angVel = "xyzXYZ", (0, 0, 0), (0, 0, 0)
+    ours_engines = list(O.engines)
+    theirs_engines = engines.standard_engines(extra=[h["series"].engine, h["work"]], functors=functors)
+    frozen = {"ours": [], "mindlin": []}
+    contacts = {}
+    for _ in range(b.repeats):
+        for name, eng in (("ours", ours_engines), ("mindlin", theirs_engines)):
+            O.engines = eng
+            O.interactions.clear()
+            runner.run_steps(20)
+            contacts[name] = real_contacts()
+            frozen[name].append(profile(steps)[0])
+    return dict(made=made, moving=moving, frozen_ours=min(frozen["ours"]), frozen_mindlin=min(frozen["mindlin"]),
+                frozen_contacts=contacts)
 
 
 if b.worker:
@@ -85,6 +136,8 @@ if b.worker:
         ours.append(timed(qs, b.steps)[0])
         theirs.append(timed(qs, b.steps, functors=mindlin)[0])
     out["law_vs_mindlin"] = dict(ours=min(ours), mindlin=min(theirs))
+    if b.denseDensity > 0:
+        out["dense"] = dense(b.steps, mindlin)
     out["peak_rss_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print("BENCH " + json.dumps(out))
 else:
@@ -92,7 +145,8 @@ else:
     for n in [int(x) for x in str(b.threads).split(",")]:
         env = dict(os.environ, OMP_NUM_THREADS=str(n))
         r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", f"-j{n}", "-x", str(SCRIPT), f"worker={n}", f"nParticles={b.nParticles}",
-                            f"steps={b.steps}", f"repeats={b.repeats}"], env=env, capture_output=True, text=True)
+                            f"steps={b.steps}", f"repeats={b.repeats}",
+                            f"denseDensity={b.denseDensity}", f"denseSpeed={b.denseSpeed}"], env=env, capture_output=True, text=True)
         lines = [ln for ln in r.stdout.splitlines() if ln.startswith("BENCH ")]
         if r.returncode != 0 or not lines:
             sys.exit(f"worker with {n} thread(s) failed:\n{r.stdout}\n{r.stderr}")
@@ -112,6 +166,18 @@ else:
         lm = res["law_vs_mindlin"]
         print(f"  our law {lm['ours'] * 1e6:.0f} µs/step, Hertz-Mindlin {lm['mindlin'] * 1e6:.0f} µs/step: ratio "
               f"{lm['ours'] / lm['mindlin']:.3f} (goal <= 1.05)")
+        if "dense" in res:
+            d = res["dense"]
+            mv = d["moving"]
+            print(f"  dense state: pressed to relative density {d['made']['density']:.3f} at {b.denseSpeed} m/s "
+                  f"({d['made']['steps']} steps, {d['made']['wall_s']:.0f} s, not timed), largest overlap {mv['max_overlap']:.2f} R")
+            print(f"    our law, punch at 1 m/s: {1 / mv['s_per_step']:7.1f} steps/s, {mv['s_per_step'] / res['quasistatic']['n'] * 1e6:6.3f} "
+                  f"µs per particle-step, {mv['s_per_step'] / mv['contacts'] * 1e9:5.0f} ns per contact-step ({mv['contacts']} contacts)")
+            for k, v in mv["profile"].items():
+                print(f"      {k:45s} {v * 1e6:9.1f} µs/step ({100 * v / mv['s_per_step']:5.1f} %)")
+            fc = d["frozen_contacts"]
+            print(f"    frozen packing: our law {d['frozen_ours'] * 1e6:.0f} µs/step ({fc['ours']} contacts), Hertz-Mindlin "
+                  f"{d['frozen_mindlin'] * 1e6:.0f} µs/step ({fc['mindlin']} contacts): ratio {d['frozen_ours'] / d['frozen_mindlin']:.3f} (goal <= 1.05)")
         qsm = res["quasistatic"]
         p = die3d.DEFAULTS
         # steps of qs_cylinder: the punch travels H_fill (1 - D_fill / 0.85) at punchSpeed, then about 5 % of that back

@@ -28,9 +28,10 @@ def contact_law_functors():
 
 import os
 
-#: Bodies per OpenMP thread below which a thread does not pay (ThreadBudget; benchmarks/bench_threads.py).
+#: Bodies per OpenMP thread below which a thread does not pay (ThreadBudget; benchmarks/bench_threads.py and
+#: bench_die3d.py: the 996-body hex lost with 2 threads, a 1200-particle 3D die gained 1.1-1.2x).
 #: YADE_EXT_MIN_BODIES_PER_THREAD overrides it (0: every requested thread, as the 2-thread tests do).
-MIN_BODIES_PER_THREAD = int(os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD", "300"))
+MIN_BODIES_PER_THREAD = int(os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD", "600"))
 
 
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
