@@ -14,8 +14,9 @@ timed); (2) the quasi-static scene: ``steps`` steps after 200 warm-up steps, per
 quasi-static scene with Ip2_FrictMat_FrictMat_MindlinPhys + Law2_ScGeom_MindlinPhys_Mindlin in
 place of our Ip2/Law2 (same geometry, collider, integrator, recorder; our materials are FrictMats),
 alternating with ours ``repeats`` times, best of each; (5) the cost of one Python state sample
-(density, overlaps, slice stresses) times the samples per step of each mode; (6) unless
-``denseDensity=0``, the same at compaction density (:func:`dense`). The parent prints
+(density, overlaps, slice stresses) times the samples per step of each mode. Unless
+``denseDensity=0``, a second worker per thread count measures the step at compaction density
+(:func:`dense`, from a state pressed once and cached in out/bench_die3d/). The parent prints
 the projected time of ``qs_cylinder`` to relative density 0.85 (goal <= 10 min) and of one impact
 stroke of ``strokeSteps`` steps (goal <= 5 min) from the measured step rates. Not a test: numbers only.
 """
@@ -30,18 +31,37 @@ from pathlib import Path
 
 import yade_ext
 from yade import O
-from yade_ext import engines, params, runner
+from yade_ext import engines, output, params, runner
 from yade_ext.scenarios import die3d
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE script is the launcher's
 SCRIPT = ROOT / "benchmarks" / "bench_die3d.py"
 
 b = params.read_params(dict(nParticles=3000, steps=3000, repeats=2, threads="1,2", strokeSteps=60000, worker=0,
-                             denseDensity=0.72, denseSpeed=10.0))
+                             part="fill", denseDensity=0.72, denseSpeed=10.0))
 
 
 def scenario(**kw):
     return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, **kw))
+
+
+def calibration():
+    """Seconds of a fixed memory-bound workload (random gathers over an 8 MB array, beyond the
+    4 MB L2, inside the L3 that this VM shares with its host; best of 3), timed in every worker:
+    the same work each time, so its spread between workers shows how much the machine itself
+    (other processes, the host's other tenants in the shared cache) moved that worker's timings.
+    Adds about 20 MB to the peak RSS."""
+    import numpy as np
+    rng = np.random.default_rng(0)
+    a = rng.random(1_000_000)
+    idx = rng.integers(0, a.size, 1_000_000)
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(8):
+            a[idx].sum()
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def profile(steps):
@@ -78,48 +98,82 @@ def timed(p, steps, functors=None):
     return wall, prof, sample_cost / comp.chunk, len(h["ids"]), O.dt, real_contacts()
 
 
-def dense(steps, functors):
-    """The step at compaction density. The quasi-static scene is pressed (punch at
-    ``denseSpeed``, not timed) to relative density ``denseDensity``; then (1) our law as the
-    table rows run it: the punch continues at the rows' 1 m/s, ``steps`` steps; (2) ours against
-    Hertz-Mindlin on the same frozen packing: every particle's DOFs blocked and the punch stopped,
-    the interactions cleared so that each law builds its own on the same overlaps (Hertz-Mindlin
-    could not take over our plastic contacts in motion: elastic at 0.3 R overlaps, the packing
-    would explode), ``steps`` steps each, alternating ``repeats`` times, best of each."""
+def dense_state_path():
+    """The cached dense state (O.save) and its handles, keyed by the fill and the pressing."""
+    p = scenario()
+    d = output.out_root() / "bench_die3d"
+    stem = f"dense_{die3d.fill_key(p)}_{b.denseDensity}_{b.denseSpeed}"
+    return d / f"{stem}.yade.bz2", d / f"{stem}.json"
+
+
+def make_dense_state():
+    """Press the quasi-static scene (punch at ``denseSpeed``) to relative density ``denseDensity``
+    and save it (not timed; once per fill and pressing)."""
+    state, meta = dense_state_path()
     p = scenario(punchSpeed=b.denseSpeed, unload=False)
     h = die3d.build(p, die3d.fill(p))
     c = die3d.Compaction(p, h)
     t0 = time.perf_counter()
     c.advance("loading", lambda: c.density() >= b.denseDensity, p.maxTime, lambda: ("", None, None))
-    made = dict(wall_s=time.perf_counter() - t0, steps=O.iter, density=c.density())
-    upper = O.bodies[h["upper"]["id"]]
+    info = dict(wall_s=time.perf_counter() - t0, steps=O.iter, density=c.density(), max_overlap=c.rows[-1]["max_overlap"],
+                upper=h["upper"]["id"], ids=[int(i) for i in h["ids"]])
+    state.parent.mkdir(parents=True, exist_ok=True)
+    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    O.save(str(state))
+    meta.write_text(json.dumps(info))
+
+
+def dense(steps, functors):
+    """The step at compaction density, from the saved state of :func:`make_dense_state` (loaded
+    in this fresh process, as a table row runs in its own): (1) our law as the rows run it, the
+    punch at the rows' 1 m/s, ``steps`` steps; (2) ours against Hertz-Mindlin on the same frozen
+    packing: every particle's DOFs blocked and the punch stopped, the interactions cleared so that
+    each law builds its own on the same overlaps (Hertz-Mindlin could not take over our plastic
+    contacts in motion: elastic at 0.3 R overlaps, the packing would explode), ``steps`` steps
+    each, alternating ``repeats`` times, best of each. Both laws run the same engine list
+    (engines.standard_engines with the scene's recorders dropped)."""
+    state, meta = dense_state_path()
+    info = json.loads(meta.read_text())
+    O.load(str(state))
+    upper = O.bodies[info["upper"]]
     upper.state.vel = (0, 0, -die3d.DEFAULTS["punchSpeed"])
     runner.run_steps(200)
     moving_wall, moving_prof = profile(steps)
-    moving = dict(s_per_step=moving_wall, profile=moving_prof, contacts=real_contacts(), max_overlap=c.rows[-1]["max_overlap"])
+    moving = dict(s_per_step=moving_wall, profile=moving_prof, contacts=real_contacts())
     upper.state.vel = (0, 0, 0)
-    for i in h["ids"]:
+    for i in info["ids"]:
         st = O.bodies[i].state
         st.blockedDOFs, st.vel, st.angVel = "xyzXYZ", (0, 0, 0), (0, 0, 0)
-    ours_engines = list(O.engines)
-    theirs_engines = engines.standard_engines(extra=[h["series"].engine, h["work"]], functors=functors)
+    variants = (("ours", engines.standard_engines()), ("mindlin", engines.standard_engines(functors=functors)))
     frozen = {"ours": [], "mindlin": []}
     contacts = {}
     for _ in range(b.repeats):
-        for name, eng in (("ours", ours_engines), ("mindlin", theirs_engines)):
+        for name, eng in variants:
             O.engines = eng
             O.interactions.clear()
             runner.run_steps(20)
             contacts[name] = real_contacts()
             frozen[name].append(profile(steps)[0])
-    return dict(made=made, moving=moving, frozen_ours=min(frozen["ours"]), frozen_mindlin=min(frozen["mindlin"]),
+    return dict(made=info, moving=moving, frozen_ours=min(frozen["ours"]), frozen_mindlin=min(frozen["mindlin"]),
                 frozen_contacts=contacts)
 
 
-if b.worker:
+if b.worker == -1:
+    make_dense_state()
+    print("BENCH {}")
+elif b.worker and b.part == "dense":
     from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
                               Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
-    out = dict(threads=O.numThreads)
+    mindlin = ([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
+               [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+    c0 = calibration()
+    res = dense(b.steps, mindlin)
+    res["calibration_s"] = [c0, calibration()]
+    print("BENCH " + json.dumps(res))
+elif b.worker:
+    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
+                              Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
+    out = dict(threads=O.numThreads, calibration_s=[calibration()])
     qs, imp = scenario(), scenario(mode="impact")
     t_fill = time.perf_counter()
     fr = die3d.fill(qs)
@@ -136,25 +190,35 @@ if b.worker:
         ours.append(timed(qs, b.steps)[0])
         theirs.append(timed(qs, b.steps, functors=mindlin)[0])
     out["law_vs_mindlin"] = dict(ours=min(ours), mindlin=min(theirs))
-    if b.denseDensity > 0:
-        out["dense"] = dense(b.steps, mindlin)
+    out["calibration_s"].append(calibration())
     out["peak_rss_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print("BENCH " + json.dumps(out))
 else:
-    results = {}
-    for n in [int(x) for x in str(b.threads).split(",")]:
-        env = dict(os.environ, OMP_NUM_THREADS=str(n))
-        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", f"-j{n}", "-x", str(SCRIPT), f"worker={n}", f"nParticles={b.nParticles}",
-                            f"steps={b.steps}", f"repeats={b.repeats}",
+    def worker(n, part="fill"):
+        """Run a worker process with ``n`` threads (-1: make the dense state, 1 thread); its BENCH dict."""
+        env = dict(os.environ, OMP_NUM_THREADS=str(max(n, 1)))
+        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", f"-j{max(n, 1)}", "-x", str(SCRIPT), f"worker={n}", f"part='{part}'",
+                            f"nParticles={b.nParticles}", f"steps={b.steps}", f"repeats={b.repeats}",
                             f"denseDensity={b.denseDensity}", f"denseSpeed={b.denseSpeed}"], env=env, capture_output=True, text=True)
         lines = [ln for ln in r.stdout.splitlines() if ln.startswith("BENCH ")]
         if r.returncode != 0 or not lines:
-            sys.exit(f"worker with {n} thread(s) failed:\n{r.stdout}\n{r.stderr}")
-        res = results[n] = json.loads(lines[-1][6:])
+            sys.exit(f"worker={n} part={part} failed:\n{r.stdout}\n{r.stderr}")
+        return json.loads(lines[-1][6:])
+
+    results = {}
+    if b.denseDensity > 0 and not dense_state_path()[1].is_file():
+        print(f"making the dense state (relative density {b.denseDensity}, not timed) ...", flush=True)
+        worker(-1)
+    for n in [int(x) for x in str(b.threads).split(",")]:
+        res = results[n] = worker(n)
+        if b.denseDensity > 0:
+            res["dense"] = worker(n, "dense")
         f = res["fill"]
         fill_text = "cached" if f["cached"] else f"made in {f['wall_s']:.0f} s"
+        cal = res["calibration_s"] + res.get("dense", {}).get("calibration_s", [])
         print(f"{n} thread(s) (O.numThreads={res['threads']}), fill {fill_text} (relative density {f['density']:.3f}), "
-              f"peak RSS {res['peak_rss_MB']:.0f} MB")
+              f"peak RSS {res['peak_rss_MB']:.0f} MB; calibration workload {min(cal) * 1e3:.0f}-{max(cal) * 1e3:.0f} ms "
+              f"(start/end of the workers: the machine's own drift)")
         for mode in ("quasistatic", "impact"):
             m = res[mode]
             print(f"  {mode:11s}: {1 / m['s_per_step']:7.1f} steps/s, {m['s_per_step'] / m['n'] * 1e6:6.3f} µs per particle-step "
@@ -169,8 +233,9 @@ else:
         if "dense" in res:
             d = res["dense"]
             mv = d["moving"]
-            print(f"  dense state: pressed to relative density {d['made']['density']:.3f} at {b.denseSpeed} m/s "
-                  f"({d['made']['steps']} steps, {d['made']['wall_s']:.0f} s, not timed), largest overlap {mv['max_overlap']:.2f} R")
+            print(f"  dense state (own process, from {dense_state_path()[0].name}): pressed to relative density {d['made']['density']:.3f} "
+                  f"at {b.denseSpeed} m/s ({d['made']['steps']} steps, {d['made']['wall_s']:.0f} s, not timed), largest overlap "
+                  f"{d['made']['max_overlap']:.2f} R")
             print(f"    our law, punch at 1 m/s: {1 / mv['s_per_step']:7.1f} steps/s, {mv['s_per_step'] / res['quasistatic']['n'] * 1e6:6.3f} "
                   f"µs per particle-step, {mv['s_per_step'] / mv['contacts'] * 1e9:5.0f} ns per contact-step ({mv['contacts']} contacts)")
             for k, v in mv["profile"].items():
