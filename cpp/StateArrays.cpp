@@ -2,6 +2,8 @@
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <core/State.hpp>
+#include <pkg/dem/ScGeom.hpp>
+#include <limits>
 
 namespace yade {
 
@@ -50,6 +52,35 @@ Real StateArrays::translationalKinetic(const std::vector<int>& ids)
 		total += 0.5 * s.mass * s.vel.squaredNorm();
 	}
 	return total;
+}
+
+boost::python::tuple StateArrays::contactStats(const std::vector<int>& ids, const std::vector<Real>& radii)
+{
+	const Scene& scene = *Omega::instance().getScene();
+	if (radii.size() != ids.size())
+		throw std::invalid_argument("StateArrays.contactStats: radii has " + std::to_string(radii.size()) + " entries, ids " + std::to_string(ids.size()));
+	// radius by body id; infinite for bodies not listed (walls, facets, punches)
+	std::vector<Real> radius(scene.bodies->size(), std::numeric_limits<Real>::infinity());
+	std::vector<char> listed(scene.bodies->size(), 0);
+	for (size_t k = 0; k < ids.size(); ++k) {
+		const int id = bodyOrThrow(scene, ids, k, "contactStats").id;
+		if (!(radii[k] > 0)) throw std::invalid_argument("StateArrays.contactStats: radii[" + std::to_string(k) + "]=" + std::to_string(double(radii[k])) + " must be > 0");
+		radius[id] = radii[k];
+		listed[id] = 1;
+	}
+	Real maxOverRadius = 0;
+	long particleContacts = 0;
+	for (const auto& I : *scene.interactions) {
+		if (!I->isReal()) continue;
+		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
+		if (!geom) continue;
+		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+		const Real       d   = geom->penetrationDepth;
+		const Real       r   = std::min(radius[id1], radius[id2]);
+		if (d / r > maxOverRadius) maxOverRadius = d / r;
+		if (listed[id1] && listed[id2] && d > 0) ++particleContacts;
+	}
+	return boost::python::make_tuple(maxOverRadius, particleContacts);
 }
 
 boost::python::object StateArrays::positions(const std::vector<int>& ids)

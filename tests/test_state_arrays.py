@@ -106,3 +106,45 @@ def test_reported_kinetic_energy_leaves_out_a_kinematic_body():
     assert_allclose(energy.tracker_energies()["kinetic"], 0.5 + sphere_ke, rtol=1e-12)
     assert_allclose(energy.energies()["kinetic"], sphere_ke, rtol=1e-12)
     assert_allclose(energy.total(), sphere_ke, rtol=1e-12)
+
+
+def test_contact_stats_equal_the_python_loop_on_a_3d_scene_in_motion():
+    """The 3D sample's largest overlap / radius and particle-contact count (C++ contactStats) are
+    exactly those of the Python loop over the interactions (sphere-sphere, sphere-facet, sphere-box)."""
+    from yade.wrapper import StateArrays
+    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, mode="impact", nParticles=60, dieRadius=3.0, quiet=True, vtkSnapshots=False))
+    h = _impact_scene_in_motion()
+    c = die3d.Compaction(p, h)
+    max_ov, n_pp = StateArrays.contactStats(c.ids_list, c.radii_list)
+    assert n_pp > 0 and max_ov > 0
+    assert (max_ov, n_pp) == c.contact_stats_python()
+
+
+def test_contact_stats_of_a_hand_made_packing():
+    """Spheres of radius R, R and R/2 on a line, overlapping by 0.1 R and by 0.1 R (= 0.2 of the
+    small one), the first also against a wall by 0.05 R: largest overlap / radius 0.2, two particle
+    contacts (the wall's does not count); bad input is named."""
+    from yade import O, utils
+    from yade.wrapper import StateArrays
+    from yade_ext import engines, materials
+    R = 1e-4
+    m = materials.aluminium()
+    O.materials.append(m)
+    a = utils.sphere((0, 0, 0), R, material=m)
+    b = utils.sphere((1.9 * R, 0, 0), R, material=m)
+    c = utils.sphere((1.9 * R + 1.4 * R, 0, 0), 0.5 * R, material=m)
+    wall = utils.wall(-0.95 * R, axis=0, material=m)
+    ids = O.bodies.append([a, b, c])
+    O.bodies.append(wall)
+    O.engines = engines.standard_engines()
+    O.dt = 1e-15
+    runner.run_steps(1)
+    max_ov, n_pp = StateArrays.contactStats(ids, [R, R, 0.5 * R])
+    assert_allclose(max_ov, 0.2, rtol=1e-9)
+    assert n_pp == 2
+    with pytest.raises(ValueError, match="radii has 2 entries, ids 3"):
+        StateArrays.contactStats(ids, [R, R])
+    with pytest.raises(ValueError, match=r"radii\[1\]=0.* must be > 0"):
+        StateArrays.contactStats(ids, [R, 0.0, R])
+    with pytest.raises(ValueError, match=r"ids\[0\]=12345 is not a body"):
+        StateArrays.contactStats([12345], [R])
