@@ -572,7 +572,7 @@ class Compaction:
         pos = np.frombuffer(StateArrays.positions(ids), dtype=np.float64).reshape(-1, 3)
         # largest overlap / radius (of the smaller sphere of a pair, or of the sphere against a wall)
         # and the particle contacts, in C++: a Python loop over 12 000 dense contacts took ~60 ms a
-        # sample, 5-15 % of a dense impact run sampled every 83 steps (contact_stats_python: the check)
+        # sample, 4-11 % of a dense impact run sampled every 83 steps (contact_stats_python: the check)
         max_ov, n_pp = StateArrays.contactStats(self.ids_list, self.radii_list)
         # axial slices between the punch faces: solid fraction and mean stress (compression > 0)
         edges = np.linspace(zl, zu, p.nSlices + 1)
