@@ -39,7 +39,7 @@ def test_energy_is_conserved_over_the_run(adhesion):
     kinetic energy within 1e-4 at every sample of a complete run (to release and beyond)."""
     p = params(nParticles=20, adhesion=adhesion)
     h, s, e, summary = chain.run(p)
-    total = e["kinetic_on_step"] + e["elasticStored"] + e["plasticDissipation"] + e["adhesionWork"]
+    total = e["kinetic"] + e["elasticStored"] + e["plasticDissipation"] + e["adhesionWork"]
     err = np.abs(total - h["e0"]) / h["e0"]
     assert err.max() < 1e-4
     assert summary["energy_balance_rel_error"] < 1e-4

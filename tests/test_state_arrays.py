@@ -102,22 +102,43 @@ def test_reported_kinetic_energy_leaves_out_a_kinematic_body():
     O.engines = [ForceResetter(), NewtonIntegrator(damping=0)]
     O.trackEnergy, O.dt = True, 1e-9
     runner.run_steps(3)
-    sphere_ke = 0.5 * (4 / 3 * np.pi * 1e-12 * 2700) * 4.0
+    sphere_ke = 0.5 * (4 / 3 * np.pi * 1e-12 * m.density) * 4.0
     assert_allclose(energy.tracker_energies()["kinetic"], 0.5 + sphere_ke, rtol=1e-12)
     assert_allclose(energy.energies()["kinetic"], sphere_ke, rtol=1e-12)
     assert_allclose(energy.total(), sphere_ke, rtol=1e-12)
+
+
+def _contact_stats_python(ids, radii):
+    """(largest overlap / radius, particle contacts) by a Python loop over the interactions (what
+    the 3D sample computed before StateArrays.contactStats): r is the smaller radius of the pair,
+    infinite for a non-particle."""
+    from yade import O
+    nb = len(O.bodies)
+    rad = np.full(nb, np.inf)
+    rad[ids] = radii
+    is_particle = np.zeros(nb, dtype=bool)
+    is_particle[ids] = True
+    max_ov, n_pp = 0.0, 0
+    for I in O.interactions:
+        if not I.isReal:
+            continue
+        d = I.geom.penetrationDepth
+        r = min(rad[I.id1], rad[I.id2])
+        if d / r > max_ov:
+            max_ov = d / r
+        if is_particle[I.id1] and is_particle[I.id2] and d > 0:
+            n_pp += 1
+    return max_ov, n_pp
 
 
 def test_contact_stats_equal_the_python_loop_on_a_3d_scene_in_motion():
     """The 3D sample's largest overlap / radius and particle-contact count (C++ contactStats) are
     exactly those of the Python loop over the interactions (sphere-sphere, sphere-facet, sphere-box)."""
     from yade.wrapper import StateArrays
-    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, mode="impact", nParticles=60, dieRadius=3.0, quiet=True, vtkSnapshots=False))
     h = _impact_scene_in_motion()
-    c = die3d.Compaction(p, h)
-    max_ov, n_pp = StateArrays.contactStats(c.ids_list, c.radii_list)
+    max_ov, n_pp = StateArrays.contactStats(h["ids"], h["radii"].tolist())
     assert n_pp > 0 and max_ov > 0
-    assert (max_ov, n_pp) == c.contact_stats_python()
+    assert (max_ov, n_pp) == _contact_stats_python(h["ids"], h["radii"])
 
 
 def test_contact_stats_of_a_hand_made_packing():

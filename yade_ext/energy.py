@@ -34,7 +34,13 @@ def energies(omega=None):
 def total(omega=None):
     """Kinetic (:func:`kinetic_on_step`) + stored + dissipated energy [J]; equals the initial
     kinetic energy plus the work put in from outside (imposed motions), to O(dt^2)."""
-    return sum(energies(omega).values())
+    return total_of(energies(omega))
+
+
+def total_of(e):
+    """The sum of the balance's terms (``ALL_NAMES``) of an :func:`energies` dict, e.g. a sampled
+    row that holds other keys too, so that a sample needs no second pass over the bodies."""
+    return sum(e[n] for n in ALL_NAMES)
 
 
 def tracker_total(omega=None):

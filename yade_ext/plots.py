@@ -123,7 +123,7 @@ def energies(path, e, title=""):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     t = e["t"] * 1e6
     total = np.zeros_like(t)
-    for k in ("kinetic_on_step", "elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation"):
+    for k in ("kinetic", "elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation"):
         if k in e and np.any(e[k] != 0):
             ax.plot(t, e[k] * 1e6, label=k)
             total = total + e[k]

@@ -38,9 +38,9 @@ class EnergySeries:
         from yade import O
         from . import energy
         e = energy.energies()
-        e["kinetic_on_step"] = e["kinetic"]  # the series files' name for it: energies() reports the balance's kinetic term
         e["t"] = O.time
         self.rows.append(e)
+        return e
 
     def arrays(self):
         keys = self.rows[0].keys() if self.rows else []

@@ -340,7 +340,7 @@ def run(p, vtk_dir=None, chunk=2000):
     u = -series["hammer_v"]
     P = detect_points(t, u)
     e = es.arrays()
-    total = e["kinetic_on_step"] + sum(e[k] for k in energy.ENERGY_NAMES if k in e)
+    total = energy.total_of(e)
     balance_series = np.abs(total - h["e0"]) / h["e0"]
     pts = {f"P{k}": dict(sample=int(i), t_s=float(t[i]), hammer_speed_m_s=float(u[i]),
                          hammer_displacement_m=float(series["hammer_displacement"][i]),

@@ -532,12 +532,7 @@ class Compaction:
         self.progress = Progress(p.progressInterval, p.quiet)
         interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
         self.chunk = max(1, int(round(interval / O.dt)))
-        nb = len(O.bodies)
-        self.rad = np.full(nb, np.inf)
-        self.rad[h["ids"]] = h["radii"]
-        self.is_particle = np.zeros(nb, dtype=bool)
-        self.is_particle[h["ids"]] = True
-        self.ids_list, self.radii_list = [int(i) for i in h["ids"]], [float(r) for r in h["radii"]]
+        self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
         self.stroke_ends = []
         self.vtk = []
 
@@ -572,8 +567,9 @@ class Compaction:
         pos = np.frombuffer(StateArrays.positions(ids), dtype=np.float64).reshape(-1, 3)
         # largest overlap / radius (of the smaller sphere of a pair, or of the sphere against a wall)
         # and the particle contacts, in C++: a Python loop over 12 000 dense contacts took ~60 ms a
-        # sample, 4-11 % of a dense impact run sampled every 83 steps (contact_stats_python: the check)
-        max_ov, n_pp = StateArrays.contactStats(self.ids_list, self.radii_list)
+        # sample, 4-11 % of a dense impact run sampled every 83 steps (tests/test_state_arrays.py checks
+        # it against that loop)
+        max_ov, n_pp = StateArrays.contactStats(ids, self.radii_list)
         # axial slices between the punch faces: solid fraction and mean stress (compression > 0)
         edges = np.linspace(zl, zu, p.nSlices + 1)
         vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges)
@@ -584,29 +580,12 @@ class Compaction:
         k = np.clip(((pos[:, 2] - zl) / (zu - zl) * p.nSlices).astype(int), 0, p.nSlices - 1)
         slice_stress = np.bincount(k, weights=p_i, minlength=p.nSlices) / vol_slice
         f_up, f_low, f_die = self.forces()
-        self.energy.sample()
-        bal = energy.total_on_step() - (self.e0 + self.e_in + h["work"].work - self.e_removed)
+        bal = energy.total_of(self.energy.sample()) - (self.e0 + self.e_in + h["work"].work - self.e_removed)
         self.rows.append(dict(t=O.time, iter=O.iter, phase=self.phase, stroke=self.stroke, z_upper=zu, z_lower=zl,
                               density=h["solid_volume"] / (h["area"] * (zu - zl)), upper_force=f_up, lower_force=f_low,
                               die_force=f_die, max_overlap=max_ov, coordination=2.0 * n_pp / len(ids),
                               slice_density=(vs / vol_slice).astype(np.float32), slice_stress=slice_stress.astype(np.float32),
                               energy_error=bal, e_in=self.e_in, work=h["work"].work))
-
-    def contact_stats_python(self):
-        """(largest overlap / radius, particle contacts) by a Python loop over the interactions:
-        the independent check of ``StateArrays.contactStats`` that :meth:`sample` uses."""
-        from yade import O
-        max_ov, n_pp = 0.0, 0
-        for I in O.interactions:
-            if not I.isReal:
-                continue
-            d = I.geom.penetrationDepth
-            r = min(self.rad[I.id1], self.rad[I.id2])
-            if d / r > max_ov:
-                max_ov = d / r
-            if self.is_particle[I.id1] and self.is_particle[I.id2] and d > 0:
-                n_pp += 1
-        return max_ov, n_pp
 
     def advance(self, phase, done, max_time, describe):
         """Run in chunks (sampling after each) until done() or max_time [s]; returns True if done."""
