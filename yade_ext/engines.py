@@ -13,13 +13,25 @@ LAW_LABEL = "contactLaw"
 INTEGRATOR_LABEL = "newton"
 
 
+def geometry_functors():
+    """The Ig2 list of every scene: ScGeom for sphere-sphere, -wall, -box and -facet contacts."""
+    from yade.wrapper import Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom
+    return [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()]
+
+
+def hertz_mindlin_functors():
+    """(Ig2, Ip2, Law2) lists of YADE's Hertz-Mindlin law on the same geometry, the benchmarks'
+    baseline (a scene of FrictMats, or of our materials, which are FrictMats)."""
+    from yade.wrapper import Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin
+    return geometry_functors(), [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()]
+
+
 def contact_law_functors():
     """(Ig2 list, Ip2 list, Law2 list) for InteractionLoop."""
-    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
-                              Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys,
+    from yade.wrapper import (Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys,
                               Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys,
                               Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive)
-    geoms = [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()]
+    geoms = geometry_functors()
     physs = [Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys(),
              Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys()]
     laws = [Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive(label=LAW_LABEL)]
@@ -28,10 +40,11 @@ def contact_law_functors():
 
 import os
 
-#: Bodies per OpenMP thread below which a thread does not pay (ThreadBudget; benchmarks/bench_threads.py and
-#: bench_die3d.py: the 996-body hex lost with 2 threads, a 1200-particle 3D die gained 1.1-1.2x).
+#: Bodies per OpenMP thread below which a thread does not pay: None = ThreadBudget's own default
+#: (``minBodiesPerThread`` in cpp/ThreadBudget.hpp, where the measurements behind it are given).
 #: YADE_EXT_MIN_BODIES_PER_THREAD overrides it (0: every requested thread, as the 2-thread tests do).
-MIN_BODIES_PER_THREAD = int(os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD", "600"))
+_env_min_bodies = os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD")
+MIN_BODIES_PER_THREAD = int(_env_min_bodies) if _env_min_bodies is not None else None
 
 
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
@@ -47,7 +60,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     from yade.wrapper import ThreadBudget
     engines = [
         # fewer threads than requested when the scene is too small for them to pay (cpp/ThreadBudget.hpp)
-        ThreadBudget(minBodiesPerThread=min_bodies_per_thread, label="threadBudget"),
+        ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else dict(minBodiesPerThread=min_bodies_per_thread))),
         ForceResetter(),
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()],
