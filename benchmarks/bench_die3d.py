@@ -162,17 +162,12 @@ if b.worker == -1:
     make_dense_state()
     print("BENCH {}")
 elif b.worker and b.part == "dense":
-    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
-                              Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
-    mindlin = ([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
-               [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+    mindlin = engines.hertz_mindlin_functors()
     c0 = calibration()
     res = dense(b.steps, mindlin)
     res["calibration_s"] = [c0, calibration()]
     print("BENCH " + json.dumps(res))
 elif b.worker:
-    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
-                              Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
     out = dict(threads=O.numThreads, calibration_s=[calibration()])
     qs, imp = scenario(), scenario(mode="impact")
     t_fill = time.perf_counter()
@@ -183,8 +178,7 @@ elif b.worker:
     for name, p in (("quasistatic", qs), ("impact", imp)):
         wall, prof, py, n, dt, contacts = timed(p, b.steps)
         out[name] = dict(s_per_step=wall, profile=prof, python_sampling_s_per_step=py, n=n, dt=dt, contacts=contacts)
-    mindlin = ([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
-               [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+    mindlin = engines.hertz_mindlin_functors()
     ours, theirs = [], []
     for _ in range(b.repeats):
         ours.append(timed(qs, b.steps)[0])

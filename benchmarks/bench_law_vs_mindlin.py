@@ -14,8 +14,7 @@ import math
 import time
 
 from yade import O, utils
-from yade.wrapper import (FrictMat, Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
-                          Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
+from yade.wrapper import FrictMat
 from yade_ext import engines, materials, params, runner, timestep
 
 p = params.read_params(dict(steps=3000, repeats=3, nx=31, ny=32, radius=50e-6, hammerVelocity=5.0))
@@ -31,8 +30,7 @@ def build(law):
     else:
         mat = FrictMat(density=2700, young=70e9, poisson=0.3, frictionAngle=math.atan(0.1))
         wall_mat = FrictMat(density=7800, young=210e9, poisson=0.35, frictionAngle=math.atan(0.1))
-        functors = ([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
-                    [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+        functors = engines.hertz_mindlin_functors()
     O.materials.append([mat, wall_mat])
     # hexagonal rows, touching: row spacing sqrt(3) R; odd rows shifted by R
     bodies = []

@@ -96,10 +96,7 @@ def run_yade(functors=None):
 
 if shutil.which("liggghts") is None:
     raise SystemExit("bench_liggghts: LIGGGHTS is not installed (Debian package liggghts)")
-from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,  # noqa: E402
-                          Ip2_FrictMat_FrictMat_MindlinPhys, Law2_ScGeom_MindlinPhys_Mindlin)
-mindlin = ([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()],
-           [Ip2_FrictMat_FrictMat_MindlinPhys()], [Law2_ScGeom_MindlinPhys_Mindlin()])
+mindlin = engines.hertz_mindlin_functors()
 n = len(fr["radii"])
 ours, hm, lig = [], [], []
 with tempfile.TemporaryDirectory() as tmp:
