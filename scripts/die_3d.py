@@ -7,7 +7,9 @@ STL die (yade_ext.scenarios.die3d.DEFAULTS).
 Writes out/die_3d/<description>/: summary.json, series.npz, pressure_density.png, punch_forces.png,
 density_energy.png, density_profiles.png, stress_spacetime.png, energies.png, paraview/*.vtk;
 updates out/die_3d/comparison.{csv,png} and density_energy_rows.png. The settled fill is cached in
-out/die_3d/.fill_cache/ (reused by every run with the same fill parameters).
+out/die_3d/.fill_cache/ (reused by every run with the same fill parameters). A long run writes a
+checkpoint every checkpointInterval s (30 min) in out/die_3d/.checkpoints/: started again with the
+same parameters after a crash or a reboot, it continues from there (resume=False starts anew).
 """
 # smoke: nParticles=30 dieRadius=3.0 targetDensity=0.55 punchSpeed=5.0 fillCache=False quiet=True
 
@@ -15,8 +17,9 @@ from yade_ext import compare, output, params, plots, plots3d
 from yade_ext.scenarios import die3d
 
 p = params.read_params(die3d.DEFAULTS)
+checkpoint = die3d.checkpoint(p)  # every checkpointInterval s; a re-run of the same row resumes from it
 with output.RunDirectory("die_3d", p.description) as run:
-    handles, series, energies, summary = die3d.run(p, vtk_dir=run.path / "paraview")
+    handles, series, energies, summary = die3d.run(p, vtk_dir=run.path / "paraview", checkpoint=checkpoint)
     summary["vtk_files"] = run.final_paths(summary["vtk_files"])
     title = (f"die_3d {p.description}: {p.mode}, {summary['die']}, {summary['n_particles']} particles, "
              f"fill {summary['fill_relative_density']:.3f} -> {summary['final_relative_density']:.3f}")
@@ -34,6 +37,8 @@ compare.update("die_3d", [("final_relative_density", "final relative density", 1
                           ("axial_density_std_over_mean", "axial density std/mean", 1.0),
                           ("wall_clock_s", "wall clock [s]", 1.0)],
                extra_plot=("density_energy_rows.png", plots3d.density_energy))
+if checkpoint is not None:
+    checkpoint.discard()  # the results are written
 print(f"die_3d: results in {run.final}")
 fill_time = "cached" if summary["fill_cached"] else f"{summary['fill_wall_clock_s']:.0f} s"
 print(f"die_3d: {summary['n_particles']} particles, fill {summary['fill_relative_density']:.4f} ({fill_time}), "

@@ -20,6 +20,16 @@ class ParticleSeries:
             raise ValueError(f"sampleInterval={interval} s must be > 0")
         self.engine = ParticleRecorder(ids=self.ids, virtPeriod=interval, initRun=True, label=label)
 
+    @classmethod
+    def attach(cls, engine, ids):
+        """Wrap an existing ``ParticleRecorder`` (e.g. of a scene loaded by ``O.load``: its samples
+        are saved with the scene)."""
+        series = cls.__new__(cls)
+        series.ids, series.engine = list(ids), engine
+        if list(engine.ids) != series.ids:
+            raise ValueError(f"ids={series.ids[:5]}...: the recorder {engine.label!r} records {list(engine.ids)[:5]}...")
+        return series
+
     def arrays(self):
         n = self.engine.nSamples()
         raw = np.frombuffer(self.engine.rawBytes(), dtype=np.float64).reshape(n, len(self.ids), len(FIELDS))

@@ -136,6 +136,8 @@ DEFAULTS = dict(
     stateInterval=0.0,         # [s] density, overlaps, slice stresses (Python); 0 = 1 µs quasi-static, 0.1 µs impact
     vtkSnapshots=True,         # ParaView files at the phase ends (needs a directory in run())
     progressInterval=30.0,     # [s of wall clock] between progress lines
+    checkpointInterval=1800.0, # [s of wall clock] between checkpoints (yade_ext.checkpoint; scripts/die_3d.py); 0 = none
+    resume=True,               # continue from a checkpoint of the same parameters if there is one
     quiet=False,
 )
 
@@ -181,7 +183,7 @@ def _check(p):
     if not 0 < p.restEnergyFraction < 1:
         raise ValueError(f"restEnergyFraction={p.restEnergyFraction} must be in (0, 1)")
     for name in ("dt", "targetPressure", "ejectDistance", "lowerDelay", "restTime", "stateInterval", "wallFriction",
-                 "progressInterval"):
+                 "progressInterval", "checkpointInterval"):
         if not getattr(p, name) >= 0:
             raise ValueError(f"{name}={getattr(p, name)} must be >= 0")
     if not 0 <= p.fillDamping < 1:
@@ -517,24 +519,64 @@ class Progress:
 
 
 class Compaction:
-    """State sampling and phases of one compaction run."""
+    """State sampling and phases of one compaction run. Everything a resumed run needs besides
+    the scene is in :data:`PICKLED` (:meth:`state`, :meth:`restore`)."""
 
-    def __init__(self, p, h):
+    #: the attributes a checkpoint keeps (the samples, the energy bookkeeping, where the run is)
+    PICKLED = ("rows", "e0", "e_in", "e_removed", "phase", "stroke", "stroke_ends", "phase_index", "vars",
+               "done_at_checkpoint", "wall_steps_s", "wall_total_s", "iter0", "resumes")
+
+    def __init__(self, p, h, state=None):
         from yade import O
         self.p, self.h = p, h
-        self.rows = []
         self.energy = recorders.EnergySeries()
+        self.progress = Progress(p.progressInterval, p.quiet)
+        interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
+        self.chunk = max(1, int(round(interval / O.dt)))
+        self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
+        self.checkpoint, self.snaps = None, None
+        self.start_clocks(time.perf_counter())
+        if state is not None:
+            for k in self.PICKLED:
+                setattr(self, k, state[k])
+            self.energy.rows = state["energy_rows"]
+            return
+        self.rows = []
         # the energy before anything moves: the hammers' kinetic energy is booked as input (e_in)
         self.e0 = energy.total_on_step() - h["e_stroke"]
         self.e_in = h["e_stroke"]  # the first stroke's hammer energy; later strokes add theirs
         self.e_removed = 0.0
         self.phase, self.stroke = "start", 0
-        self.progress = Progress(p.progressInterval, p.quiet)
-        interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
-        self.chunk = max(1, int(round(interval / O.dt)))
-        self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
         self.stroke_ends = []
-        self.vtk = []
+        # the run's phases (run()): the index of the one started last, and what phases keep between
+        # their start and their end (limits, targets, results)
+        self.phase_index, self.vars, self.done_at_checkpoint = -1, {}, None
+        # wall clock of the steps and of the whole run in earlier segments (resumed runs), the first step
+        self.wall_steps_s, self.wall_total_s, self.iter0 = 0.0, 0.0, O.iter
+        self.resumes = []
+
+    def state(self):
+        """The picklable state of the run (with the time spent so far in this segment)."""
+        s = {k: getattr(self, k) for k in self.PICKLED}
+        now = time.perf_counter()
+        s.update(wall_steps_s=self.wall_steps_s + now - self.t_steps, wall_total_s=self.wall_total_s + now - self.t_total,
+                 energy_rows=self.energy.rows)
+        return s
+
+    def start_clocks(self, t_total):
+        """This segment's clocks: the whole run's from ``t_total``, the steps' from now."""
+        self.t_total, self.t_steps = t_total, time.perf_counter()
+
+    def wall_clock(self):
+        """(wall clock of the steps, of the whole run) [s], over every segment of a resumed run."""
+        now = time.perf_counter()
+        return self.wall_steps_s + now - self.t_steps, self.wall_total_s + now - self.t_total
+
+    def save_checkpoint(self):
+        handles = {k: v for k, v in self.h.items() if k not in ("series", "work")}
+        vtk = self.snaps.state() if self.snaps else None
+        self.checkpoint.save(dict(compaction=self.state(), handles=handles, vtk=vtk),
+                             attachments=self.snaps.paths() if self.snaps else ())
 
     def gap(self):
         from yade import O
@@ -592,13 +634,22 @@ class Compaction:
         from yade import O
         self.phase = phase
         t_limit = min(max_time, self.p.maxTime)
-        while not done():
+        # a resumed run takes done() as it was when the checkpoint was written: the conditions read
+        # O.forces, which O.load does not restore (they are zero until the next step)
+        finished = done() if self.done_at_checkpoint is None else self.done_at_checkpoint
+        self.done_at_checkpoint = None
+        while not finished:
             if O.time >= t_limit:
                 return False
             runner.run_steps(self.chunk)
             self.sample()
             text, value, target = describe()
             self.progress(phase, text, value, target)
+            finished = done()
+            if self.checkpoint is not None and self.checkpoint.due():
+                self.done_at_checkpoint = finished
+                self.save_checkpoint()
+                self.done_at_checkpoint = None
         return True
 
     # --- element handling
@@ -684,92 +735,180 @@ def _pole(e, side):
     return s.state.pos[2] + side * s.shape.radius
 
 
-def run(p, vtk_dir=None, fill_result=None):
-    """Fill (or reuse the cached fill), build and run; returns (handles, series, energies, summary)."""
+class _Phase:
+    """One phase of a run: ``start(c)`` (the actions that begin it; skipped when a run resumes inside
+    it), run until ``done(c)`` or simulated time ``limit(c)``, then ``finish(c, reached)``."""
+
+    def __init__(self, name, done, limit, describe, start=None, finish=None):
+        self.name, self.done, self.limit, self.describe = name, done, limit, describe
+        self.start, self.finish = start or (lambda c: None), finish or (lambda c, ok: None)
+
+
+def _phases(p, c):
+    """The phases of a run of ``p`` (their order is fixed by ``p``, so that a resumed run finds its
+    place by index); what a phase keeps from its start to its end is in ``c.vars`` (checkpointed)."""
     from yade import O
-    _check(p)
-    prog = Progress(p.progressInterval, p.quiet)
-    t_wall0 = time.perf_counter()
-    fr = fill_result if fill_result is not None else fill(p, lambda ph, text, i, n: prog(ph, text, i, n))
-    h = build(p, fr)
-    c = Compaction(p, h)
-    R = p.radius
-    c.sample()
-    snaps = VTKSnapshots(vtk_dir, h) if (vtk_dir is not None and p.vtkSnapshots) else None
-    if snaps:
-        snaps.snapshot("fill")
-    t_step0 = time.perf_counter()
-    iter0 = O.iter
-    reached = True
+    h, R = c.h, p.radius
+    snapshot = lambda label: c.snaps.snapshot(label) if c.snaps else None  # noqa: E731
+    phases = []
     if p.mode == "quasistatic":
         if p.targetPressure > 0:
-            done = lambda: c.forces()[0] / h["area"] >= p.targetPressure  # noqa: E731
+            done = lambda c: c.forces()[0] / h["area"] >= p.targetPressure  # noqa: E731
         else:
-            done = lambda: c.density() >= p.targetDensity  # noqa: E731
-        reached = c.advance("loading", done, p.maxTime,
-                            lambda: (f"relative density {c.density():.4f} / {p.targetDensity}", c.density(), p.targetDensity))
-        if snaps:
-            snaps.snapshot("loaded")
+            done = lambda c: c.density() >= p.targetDensity  # noqa: E731
+
+        def loaded(c, ok):
+            c.vars["reached"] = ok
+            snapshot("loaded")
+        phases.append(_Phase("loading", done, lambda c: p.maxTime,
+                             lambda c: (f"relative density {c.density():.4f} / {p.targetDensity}", c.density(), p.targetDensity),
+                             finish=loaded))
     else:
         for k in range(p.strokes):
-            c.stroke = k + 1
-            if k > 0:
-                c.release(h["upper"])
+            def strike(c, k=k):
+                c.stroke = k + 1
+                if k > 0:
+                    c.release(h["upper"])
+                    if p.doubleActing:
+                        c.release(h["lower"])
+                    _restack(c)
+                c.vars["t_end"] = O.time + p.strokeMaxTime
+
+            def struck(c, ok):
+                c.vars["reached"] = c.vars.get("reached", True) and ok
+                c.hold(h["upper"])
                 if p.doubleActing:
-                    c.release(h["lower"])
-                _restack(c)
-            t_end = O.time + p.strokeMaxTime
-            stroke_input = h["e_stroke"]
-            ok = c.advance(f"stroke {k + 1} of {p.strokes}", lambda: _elements_released(c, stroke_input), t_end,
-                           lambda: (f"t {O.time * 1e6:.1f} µs, relative density {c.density():.4f}", None, None))
-            reached = reached and ok
-            c.hold(h["upper"])
-            if p.doubleActing:
-                c.hold(h["lower"])
-            t_rest = O.time + p.restTime
-            c.advance(f"rest after stroke {k + 1}", lambda: O.time >= t_rest, t_rest + O.dt,
-                      lambda: (f"t {O.time * 1e6:.1f} µs", O.time, t_rest))
-            c.stroke_ends.append(dict(stroke=k + 1, relative_density=c.density(), t_s=O.time,
-                                      cumulative_energy_J_per_g=c.e_in / (h["powder_mass"] * 1e3)))
-        if snaps:
-            snaps.snapshot("struck")
-    H_min = min(r["z_upper"] - r["z_lower"] for r in c.rows)
-    H_unloaded = None
+                    c.hold(h["lower"])
+
+            def rest(c):
+                c.vars["t_rest"] = O.time + p.restTime
+
+            def rested(c, ok, k=k):
+                c.stroke_ends.append(dict(stroke=k + 1, relative_density=c.density(), t_s=O.time,
+                                          cumulative_energy_J_per_g=c.e_in / (h["powder_mass"] * 1e3)))
+                if k + 1 == p.strokes:
+                    snapshot("struck")
+            phases.append(_Phase(f"stroke {k + 1} of {p.strokes}", lambda c: _elements_released(c, h["e_stroke"]),
+                                 lambda c: c.vars["t_end"],
+                                 lambda c: (f"t {O.time * 1e6:.1f} µs, relative density {c.density():.4f}", None, None),
+                                 start=strike, finish=struck))
+            phases.append(_Phase(f"rest after stroke {k + 1}", lambda c: O.time >= c.vars["t_rest"],
+                                 lambda c: c.vars["t_rest"] + O.dt,
+                                 lambda c: (f"t {O.time * 1e6:.1f} µs", O.time, c.vars["t_rest"]), start=rest, finish=rested))
     if p.unload:
-        ub = O.bodies[h["upper"]["id"]]
-        ub.dynamic = False
-        ub.state.vel = (0, 0, +p.punchSpeed)
-        c.advance("unloading", lambda: c.forces()[0] <= 0.0, p.maxTime,
-                  lambda: (f"upper punch force {c.forces()[0]:.3e} N", None, None))
-        zu, zl = c.gap()
-        H_unloaded = zu - zl
-        ub.state.vel = (0, 0, 0)
-    eject_force = None
+        def unload(c):
+            ub = O.bodies[h["upper"]["id"]]
+            ub.dynamic = False
+            ub.state.vel = (0, 0, +p.punchSpeed)
+
+        def unloaded(c, ok):
+            zu, zl = c.gap()
+            c.vars["H_unloaded"] = zu - zl
+            O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+        phases.append(_Phase("unloading", lambda c: c.forces()[0] <= 0.0, lambda c: p.maxTime,
+                             lambda c: (f"upper punch force {c.forces()[0]:.3e} N", None, None), start=unload, finish=unloaded))
     if p.eject:
-        ub = O.bodies[h["upper"]["id"]]
-        # the upper punch out of the way (its contacts are open after unloading)
-        for bid in [h["upper"]["id"]]:
-            b = O.bodies[bid]
+        def eject(c):
+            # the upper punch out of the way (its contacts are open after unloading)
+            b = O.bodies[h["upper"]["id"]]
             dz = 20 * R
             b.state.pos = b.state.pos + type(b.state.pos)(0, 0, dz)
             if b.isClump:
                 for mid in b.shape.members:
                     O.bodies[mid].state.pos = O.bodies[mid].state.pos + type(b.state.pos)(0, 0, dz)
-        lb = O.bodies[h["lower"]["id"]]
-        lb.dynamic = False
-        lb.state.vel = (0, 0, p.ejectSpeed)
-        z_start = c.gap()[1]
-        target = z_start + p.ejectDistance * R
-        c.advance("ejection", lambda: c.gap()[1] >= target, p.maxTime,
-                  lambda: (f"lower punch {(c.gap()[1] - z_start) / R:.2f} / {p.ejectDistance} R", c.gap()[1], target))
-        lb.state.vel = (0, 0, 0)
-        ej = [r["lower_force"] for r in c.rows if r["phase"] == "ejection"]
-        eject_force = float(max(ej)) if ej else None
-    if snaps:
-        snaps.snapshot("end")
-    wall = time.perf_counter() - t_step0
-    return (h, *_analyse(p, h, c, dict(reached=reached, H_min=H_min, H_unloaded=H_unloaded, eject_force=eject_force,
-                                       wall=wall, wall_total=time.perf_counter() - t_wall0, steps=O.iter - iter0, snaps=snaps)))
+            lb = O.bodies[h["lower"]["id"]]
+            lb.dynamic = False
+            lb.state.vel = (0, 0, p.ejectSpeed)
+            c.vars["z_start"] = c.gap()[1]
+            c.vars["eject_target"] = c.vars["z_start"] + p.ejectDistance * R
+
+        def ejected(c, ok):
+            O.bodies[h["lower"]["id"]].state.vel = (0, 0, 0)
+        phases.append(_Phase("ejection", lambda c: c.gap()[1] >= c.vars["eject_target"], lambda c: p.maxTime,
+                             lambda c: (f"lower punch {(c.gap()[1] - c.vars['z_start']) / R:.2f} / {p.ejectDistance} R",
+                                        c.gap()[1], c.vars["eject_target"]), start=eject, finish=ejected))
+    return phases
+
+
+#: parameters that do not change a run's results (a checkpoint of a run differing only in them is resumed)
+NOT_RESULTS = ("quiet", "progressInterval", "checkpointInterval", "resume")
+
+
+def checkpoint(p, root=None):
+    """The run's :class:`yade_ext.checkpoint.Checkpoint` (in ``root``/die_3d/.checkpoints/, root
+    the output directory by default), None when ``checkpointInterval`` is 0."""
+    from .. import checkpoint as ckpt
+    if not p.checkpointInterval > 0:
+        return None
+    params = {k: getattr(p, k) for k in DEFAULTS if k not in NOT_RESULTS}
+    return ckpt.Checkpoint("die_3d", getattr(p, "description", "default"), params, p.checkpointInterval, root=root)
+
+
+def _resume(p, cp, vtk_dir):
+    """(handles, Compaction) from the checkpoint ``cp`` (its scene loaded into O), or None."""
+    from yade import O
+    loaded = cp.load()
+    if loaded is None:
+        return None
+    state, meta = loaded
+    h = dict(state["handles"])
+    engine = {e.label: e for e in O.engines if e.label}
+    h["series"] = recorders.ParticleSeries.attach(engine["particleRecorder"], h["record"])
+    h["work"] = engine["punchWork"]
+    c = Compaction(p, h, state["compaction"])
+    from .. import checkpoint as ckpt
+    code, now_code = meta.get("code"), ckpt.code_version()
+    c.resumes.append(dict(iter=O.iter, time_s=O.time, checkpoint_written=meta.get("written"), checkpoint_code=code,
+                          code=now_code))
+    if vtk_dir is not None and state["vtk"] is not None:
+        cp.restore_attachments(vtk_dir)
+    c.snaps_state = state["vtk"]
+    if not p.quiet:
+        print(f"die_3d: resuming from the checkpoint {cp.path} (written {meta.get('written')}; t = {O.time * 1e6:.2f} µs, "
+              f"step {O.iter}, phase {c.phase!r})" + ("" if code == now_code else
+                                                     f"; it was written by yade_ext {code}, this is {now_code}"), flush=True)
+    return h, c
+
+
+def run(p, vtk_dir=None, fill_result=None, checkpoint=None):
+    """Fill (or reuse the cached fill), build and run; returns (handles, series, energies, summary).
+    With a ``checkpoint`` (:func:`checkpoint`), the run writes one every ``checkpointInterval`` s of
+    wall clock and, if one of the same parameters exists and ``resume`` is set, continues from it
+    (``summary['resumes']`` says when; ``wall_clock_s`` sums the segments)."""
+    from yade import O
+    _check(p)
+    t_wall0 = time.perf_counter()
+    resumed = _resume(p, checkpoint, vtk_dir) if (checkpoint is not None and p.resume) else None
+    if resumed is not None:
+        h, c = resumed
+    else:
+        prog = Progress(p.progressInterval, p.quiet)
+        fr = fill_result if fill_result is not None else fill(p, lambda ph, text, i, n: prog(ph, text, i, n))
+        h = build(p, fr)
+        c = Compaction(p, h)
+        c.sample()
+        c.snaps_state = None
+    c.checkpoint = checkpoint
+    c.snaps = VTKSnapshots(vtk_dir, h, c.snaps_state) if (vtk_dir is not None and p.vtkSnapshots) else None
+    if c.snaps and resumed is None:
+        c.snaps.snapshot("fill")
+    c.start_clocks(t_wall0)
+    for i, phase in enumerate(_phases(p, c)):
+        if i < c.phase_index:
+            continue  # finished before the checkpoint
+        if i > c.phase_index:  # (a run resumed inside phase i has started it already)
+            c.phase_index = i
+            phase.start(c)
+        ok = c.advance(phase.name, lambda: phase.done(c), phase.limit(c), lambda: phase.describe(c))
+        phase.finish(c, ok)
+    compaction = [r["z_upper"] - r["z_lower"] for r in c.rows if r["phase"] not in ("unloading", "ejection")]
+    ej = [r["lower_force"] for r in c.rows if r["phase"] == "ejection"]
+    if c.snaps:
+        c.snaps.snapshot("end")
+    wall, wall_total = c.wall_clock()
+    return (h, *_analyse(p, h, c, dict(reached=c.vars.get("reached", True), H_min=min(compaction),
+                                       H_unloaded=c.vars.get("H_unloaded"), eject_force=float(max(ej)) if ej else None,
+                                       wall=wall, wall_total=wall_total, steps=O.iter - c.iter0, snaps=c.snaps)))
 
 
 def _at_density(D, values, key):
@@ -857,7 +996,7 @@ def _analyse(p, h, c, info):
         hammer_mass_kg=h["hammer_mass"], steps=info["steps"], dt_s=O.dt, wall_clock_s=info["wall"],
         wall_clock_total_s=info["wall_total"], steps_per_second=info["steps"] / info["wall"] if info["wall"] > 0 else None,
         us_per_particle_step=(info["wall"] / max(info["steps"], 1) / len(h["ids"]) * 1e6), threads=O.numThreads,
-        simulated_time_s=O.time, vtk_files=info["snaps"].files if info["snaps"] else [],
+        simulated_time_s=O.time, vtk_files=info["snaps"].files if info["snaps"] else [], resumes=c.resumes,
         parameters={k: getattr(p, k) for k in DEFAULTS},
     )
     # the recorder's punch, hammer and die-wall force histories (sampleInterval)
@@ -881,14 +1020,25 @@ def _analyse(p, h, c, info):
 
 class VTKSnapshots:
     """ParaView files (YADE's yade.export.VTKExporter) of the particles (radius, velocity) and of the
-    die facets, at the ends of the phases; the punch faces' heights are in each file's comment."""
+    die facets, at the ends of the phases; the punch faces' heights are in each file's comment.
+    ``state`` (of :meth:`state`) continues the numbering of a checkpointed run."""
 
-    def __init__(self, directory, h):
+    def __init__(self, directory, h, state=None):
         from yade.export import VTKExporter
         directory.mkdir(parents=True, exist_ok=True)
-        self.h = h
+        self.h, self.directory = h, directory
         self.exporter = VTKExporter(str(directory / "die3d"))
         self.files = []
+        if state is not None:
+            self.exporter.spheresSnapCount, self.exporter.facetsSnapCount = state["counts"]
+            self.files = [str(directory / name) for name in state["files"]]
+
+    def state(self):
+        return dict(counts=(self.exporter.spheresSnapCount, self.exporter.facetsSnapCount),
+                    files=[os.path.basename(f) for f in self.files])
+
+    def paths(self):
+        return list(self.files)
 
     def snapshot(self, label):
         from yade import O

@@ -1,0 +1,132 @@
+"""Checkpoints of long runs: the YADE scene (``O.save``) and the scenario's Python state, written
+every ``interval`` seconds of wall clock, so that a run stopped by a crash, a reboot or the end of
+a batch allocation continues where it was instead of starting again.
+
+A checkpoint lives in ``out/<scenario>/.checkpoints/<description>-<key>/`` where ``key`` hashes the
+run's parameters (those that change its results): a run with other parameters never resumes from
+it. It holds ``scene.yade.gz`` (bodies, interactions with their contact histories, the law's kept
+histories of separated contacts, the engines with the recorders' samples, ``O.energy``, ``O.time``,
+``O.iter``), ``state.pickle`` (what the scenario keeps in Python: its samples, the phase it was in,
+its energy bookkeeping), ``attachments/`` (files the run wrote so far, e.g. ParaView snapshots) and
+``meta.json`` (parameters, time, step, the code that wrote it). A new
+checkpoint is written beside the old one and moved into its place only when complete, so an
+interruption while writing leaves the previous checkpoint intact. The scenario script removes the
+checkpoint once the run's results are written.
+
+What does not carry over: the resumed run continues on the scene as ``O.load`` rebuilds it; YADE's
+collider starts anew from it, so the order in which interactions are visited (and with it the
+rounding of the sums of forces) can differ from a run that was never stopped: results agree to
+rounding at first, and a granular packing amplifies such differences over many steps as any two
+runs on different thread counts do (tests/test_checkpoint.py bounds the difference on small runs).
+"""
+import hashlib
+import json
+import os
+import pickle
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+from . import output
+
+SCENE_FILE, STATE_FILE, META_FILE, ATTACHMENTS = "scene.yade.gz", "state.pickle", "meta.json", "attachments"
+#: bump when what a checkpoint holds changes (older checkpoints are then not resumed)
+FORMAT_VERSION = 1
+
+
+def parameters_key(params):
+    """16 hex digits of the sha256 of ``params`` (a dict of plain values) as sorted JSON."""
+    return hashlib.sha256(json.dumps(params, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def code_version():
+    """The git commit of the yade_ext clone (with ``+modified`` if its tree differs), or None."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+                                timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return (commit + ("+modified" if dirty else "")) if commit else None
+
+
+class Checkpoint:
+    """Checkpoints of one run. ``interval`` [s of wall clock] between checkpoints (> 0);
+    ``params``: the parameters that identify the run (a dict of plain values)."""
+
+    def __init__(self, scenario, description, params, interval, root=None):
+        if not interval > 0:
+            raise ValueError(f"checkpointInterval={interval} s must be > 0 (0 in a scenario turns checkpoints off)")
+        self.params = dict(params)
+        self.interval = float(interval)
+        key = parameters_key(self.params)
+        self.path = Path(root or output.out_root()) / scenario / ".checkpoints" / f"{description}-{key}"
+        self.t_last = time.perf_counter()
+        self.saved = 0
+
+    def due(self):
+        """True when ``interval`` s of wall clock have passed since the last checkpoint (or the start)."""
+        return time.perf_counter() - self.t_last >= self.interval
+
+    def exists(self):
+        return (self.path / META_FILE).is_file()
+
+    def save(self, state, attachments=()):
+        """Write the scene and ``state`` (picklable) as the run's checkpoint, replacing the previous
+        one; ``attachments``: files the run wrote so far (copied, :meth:`restore_attachments`)."""
+        from yade import O
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.parent / f".{self.path.name}.tmp-{os.getpid()}"
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        tmp.mkdir()
+        O.save(str(tmp / SCENE_FILE))
+        with open(tmp / STATE_FILE, "wb") as f:
+            pickle.dump(state, f, protocol=pickle.HIGHEST_PROTOCOL)
+        if attachments:
+            (tmp / ATTACHMENTS).mkdir()
+            for f in attachments:
+                shutil.copy2(f, tmp / ATTACHMENTS / Path(f).name)
+        meta = dict(format=FORMAT_VERSION, params=self.params, time_s=O.time, iter=O.iter, code=code_version(),
+                    written=time.strftime("%Y-%m-%d %H:%M:%S"))
+        # meta.json last: a directory without it is not a checkpoint
+        (tmp / META_FILE).write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")
+        old = self.path.parent / f".{self.path.name}.old-{os.getpid()}"
+        if self.path.exists():
+            self.path.rename(old)
+        tmp.rename(self.path)
+        if old.exists():
+            shutil.rmtree(old)
+        self.t_last = time.perf_counter()
+        self.saved += 1
+
+    def load(self):
+        """Load the checkpoint's scene into O and return (state, meta); None if there is no usable
+        checkpoint (none, another format, other parameters: the key makes the last a hash collision)."""
+        from yade import O
+        if not self.exists():
+            return None
+        meta = json.loads((self.path / META_FILE).read_text())
+        if meta.get("format") != FORMAT_VERSION or meta.get("params") != json.loads(json.dumps(self.params, default=str)):
+            return None
+        with open(self.path / STATE_FILE, "rb") as f:
+            state = pickle.load(f)
+        O.load(str(self.path / SCENE_FILE))
+        self.t_last = time.perf_counter()
+        return state, meta
+
+    def restore_attachments(self, directory):
+        """Copy the checkpoint's attachments into ``directory``."""
+        src = self.path / ATTACHMENTS
+        if src.is_dir():
+            Path(directory).mkdir(parents=True, exist_ok=True)
+            for f in src.iterdir():
+                shutil.copy2(f, Path(directory) / f.name)
+
+    def discard(self):
+        """Remove the checkpoint (the run's results are written)."""
+        if self.path.exists():
+            shutil.rmtree(self.path)
