@@ -4,7 +4,9 @@ YADE_VERSION="2025.2.0"
 YADE_SHA256="42702372251bf5e8f07a364bdf30533a1318947e4db90435b1f89293dc029156"
 
 # Minimal YADE: all optional features off (no GUI, CGAL, VTK, MPI, flow engines...), OpenMP and
-# boost::log on.  The unity build compiles batches of YADE's own sources as one translation unit:
+# boost::log on, with LOG_DEBUG / LOG_TRACE compiled out (MAX_LOG_LEVEL=4, what YADE's CMake advises
+# for production: with its default 5, the LOG_DEBUG lines inside Ig2_Facet_Sphere_ScGeom::go ran
+# boost::log's filter at every sphere-facet contact and step, ~2.5 % of a gear-die row).  The unity build compiles batches of YADE's own sources as one translation unit:
 # the heavy headers (boost::python, boost::serialization, Eigen) are parsed once per batch
 # instead of once per file, which is what makes the fresh build fit the 30-minute budget.
 YADE_CMAKE_OPTIONS=(
@@ -12,6 +14,7 @@ YADE_CMAKE_OPTIONS=(
     -DDISABLE_ALL=ON
     -DENABLE_OPENMP=ON
     -DENABLE_LOGGER=ON
+    -DMAX_LOG_LEVEL=4
     -DLIBRARY_OUTPUT_PATH=lib
     -DCMAKE_UNITY_BUILD=ON
     -DCMAKE_UNITY_BUILD_BATCH_SIZE=8
