@@ -2,6 +2,9 @@
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <core/State.hpp>
+#include <core/Cell.hpp>
+#include <lib/high-precision/Constants.hpp>
+#include <pkg/common/NormShearPhys.hpp>
 #include <pkg/dem/ScGeom.hpp>
 #include <limits>
 
@@ -81,6 +84,49 @@ boost::python::tuple StateArrays::contactStats(const std::vector<int>& ids, cons
 		if (listed[id1] && listed[id2] && d > 0) ++particleContacts;
 	}
 	return boost::python::make_tuple(maxOverRadius, particleContacts);
+}
+
+boost::python::object StateArrays::stressTraces(const std::vector<int>& ids)
+{
+	const Scene&      scene = *Omega::instance().getScene();
+	std::vector<long>     slot(scene.bodies->size(), -1); // position in ids by body id
+	std::vector<Vector3r> position(ids.size());           // gathered once: the loop below is memory-bound
+	for (size_t k = 0; k < ids.size(); ++k) {
+		const Body& b       = bodyOrThrow(scene, ids, k, "stressTraces");
+		slot[b.id]          = long(k);
+		position[k]         = b.state->pos;
+	}
+	// the diagonal of Shop::getStressLWForEachBody's sums, term by term as it computes them:
+	// sigma -= (3 / (4 pi r1^3)) f (x_c - x_1)^T on body 1, += ... (x_c - x_2)^T on body 2
+	std::vector<Vector3r> diagonal(ids.size(), Vector3r::Zero());
+	for (const auto& I : *scene.interactions) {
+		if (!I->isReal()) continue;
+		const auto* geom = dynamic_cast<const GenericSpheresContact*>(I->geom.get());
+		const auto* phys = dynamic_cast<const NormShearPhys*>(I->phys.get());
+		if (!geom || !phys) continue;
+		const Vector3r f  = phys->normalForce + phys->shearForce;
+		const long     k1 = slot[I->getId1()], k2 = slot[I->getId2()];
+		if (k1 >= 0) {
+			const Vector3r af = (3.0 / (4.0 * Mathr::PI * pow(geom->refR1, 3))) * f;
+			const Vector3r l  = geom->contactPoint - position[k1];
+			for (int i = 0; i < 3; ++i)
+				diagonal[k1][i] -= af[i] * l[i];
+		}
+		if (k2 >= 0) {
+			const Vector3r af  = (3.0 / (4.0 * Mathr::PI * pow(geom->refR2, 3))) * f;
+			Vector3r       pos = position[k2];
+			if (scene.isPeriodic) pos += scene.cell->hSize * I->cellDist.cast<Real>();
+			const Vector3r l = geom->contactPoint - pos;
+			for (int i = 0; i < 3; ++i)
+				diagonal[k2][i] += af[i] * l[i];
+		}
+	}
+	std::vector<double> trace(ids.size());
+	for (size_t k = 0; k < ids.size(); ++k)
+		trace[k] = static_cast<double>(diagonal[k][0] + diagonal[k][1] + diagonal[k][2]);
+	PyObject* bytes = PyBytes_FromStringAndSize(reinterpret_cast<const char*>(trace.data()), trace.size() * sizeof(double));
+	if (!bytes) boost::python::throw_error_already_set();
+	return boost::python::object(boost::python::handle<>(bytes));
 }
 
 boost::python::object StateArrays::positions(const std::vector<int>& ids)

@@ -169,3 +169,45 @@ def test_contact_stats_of_a_hand_made_packing():
         StateArrays.contactStats(ids, [R, 0.0, R])
     with pytest.raises(ValueError, match=r"ids\[0\]=12345 is not a body"):
         StateArrays.contactStats([12345], [R])
+
+
+def test_stress_traces_are_those_of_body_stress_tensors_on_a_3d_scene_in_motion():
+    """The 3D sample's per-particle stress traces (C++ stressTraces) are YADE's
+    utils.bodyStressTensors' traces, bit for bit (same terms, same interaction order), on a scene
+    with sphere, facet and box contacts."""
+    from yade import utils
+    from yade.wrapper import StateArrays
+    h = _impact_scene_in_motion()
+    stress = utils.bodyStressTensors()
+    expect = np.array([stress[i][0, 0] + stress[i][1, 1] + stress[i][2, 2] for i in h["ids"]])
+    got = np.frombuffer(StateArrays.stressTraces(h["ids"]), dtype=np.float64)
+    assert np.count_nonzero(expect) > len(h["ids"]) // 2
+    np.testing.assert_array_equal(got, expect)
+
+
+def test_stress_trace_of_a_sphere_pressed_by_two_neighbours_is_the_closed_form():
+    """A sphere of radius R between two equal spheres on the z axis, both overlapping it by 0.01 R
+    (held in place, one step): each pushes it with the contact's normal force F at the contact point,
+    midway between the centres (lever arm l = 0.995 R), so its mean stress is -tr(sigma)/3 =
+    2 F l / (3 V), V = 4/3 pi R^3 (Love-Weber, YADE's sign: tension > 0); the outer spheres carry
+    one contact each, F l / (3 V); bad input is named."""
+    from yade import O, utils
+    from yade.wrapper import StateArrays
+    from yade_ext import engines, materials
+    R = 1e-4
+    m = materials.aluminium()
+    O.materials.append(m)
+    d = 1.99 * R
+    spheres = [utils.sphere((0, 0, z), R, material=m, fixed=True) for z in (-d, 0.0, d)]
+    ids = O.bodies.append(spheres)
+    O.engines = engines.standard_engines()
+    O.dt = 1e-15
+    runner.run_steps(1)
+    forces = [O.interactions[ids[1], j].phys.normalForce.norm() for j in (ids[0], ids[2])]
+    assert_allclose(forces[0], forces[1], rtol=1e-12) and forces[0] > 0
+    F = forces[0]
+    mean_stress = -np.frombuffer(StateArrays.stressTraces(ids), dtype=np.float64) / 3.0
+    one = F * (d / 2) / (3 * 4 / 3 * np.pi * R ** 3)
+    assert_allclose(mean_stress, [one, 2 * one, one], rtol=1e-12)
+    with pytest.raises(ValueError, match=r"ids\[1\]=999 is not a body"):
+        StateArrays.stressTraces([ids[0], 999])

@@ -601,7 +601,7 @@ class Compaction:
         return f_up, f_low, f_die
 
     def sample(self):
-        from yade import O, utils
+        from yade import O
         from yade.wrapper import StateArrays
         h, p = self.h, self.p
         zu, zl = self.gap()
@@ -616,9 +616,11 @@ class Compaction:
         edges = np.linspace(zl, zu, p.nSlices + 1)
         vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges)
         vol_slice = h["area"] * (zu - zl) / p.nSlices
-        stress = utils.bodyStressTensors()
+        # the mean stress of each particle (YADE's bodyStressTensors: Love-Weber), times its volume; the
+        # traces in C++ (reading 3000 Python matrices took ~12 ms a dense sample)
+        trace = np.frombuffer(StateArrays.stressTraces(ids), dtype=np.float64)
         vol = 4.0 / 3.0 * math.pi * h["radii"] ** 3
-        p_i = np.array([-(stress[i][0, 0] + stress[i][1, 1] + stress[i][2, 2]) / 3.0 for i in ids]) * vol
+        p_i = -trace / 3.0 * vol
         k = np.clip(((pos[:, 2] - zl) / (zu - zl) * p.nSlices).astype(int), 0, p.nSlices - 1)
         slice_stress = np.bincount(k, weights=p_i, minlength=p.nSlices) / vol_slice
         f_up, f_low, f_die = self.forces()
