@@ -520,7 +520,7 @@ class Progress:
 
 class Compaction:
     """State sampling and phases of one compaction run. Everything a resumed run needs besides
-    the scene is in :data:`PICKLED` (:meth:`state`, :meth:`restore`)."""
+    the scene is in :data:`PICKLED` (:meth:`state` returns it; ``Compaction(p, h, state)`` restores it)."""
 
     #: the attributes a checkpoint keeps (the samples, the energy bookkeeping, where the run is)
     PICKLED = ("rows", "e0", "e_in", "e_removed", "phase", "stroke", "stroke_ends", "phase_index", "vars",
@@ -617,7 +617,7 @@ class Compaction:
         vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges)
         vol_slice = h["area"] * (zu - zl) / p.nSlices
         # the mean stress of each particle (YADE's bodyStressTensors: Love-Weber), times its volume; the
-        # traces in C++ (reading 3000 Python matrices took ~12 ms a dense sample)
+        # traces in C++ (reading 3000 Python matrices took 7-10 ms a dense sample)
         trace = np.frombuffer(StateArrays.stressTraces(ids), dtype=np.float64)
         vol = 4.0 / 3.0 * math.pi * h["radii"] ** 3
         p_i = -trace / 3.0 * vol
