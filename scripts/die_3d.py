@@ -9,7 +9,8 @@ density_energy.png, density_profiles.png, stress_spacetime.png, energies.png, pa
 updates out/die_3d/comparison.{csv,png} and density_energy_rows.png. The settled fill is cached in
 out/die_3d/.fill_cache/ (reused by every run with the same fill parameters). A long run writes a
 checkpoint every checkpointInterval s (30 min) in out/die_3d/.checkpoints/: started again with the
-same parameters after a crash or a reboot, it continues from there (resume=False starts anew).
+same parameters after a crash or a reboot, it continues from there (resume=False starts anew);
+`kill -USR1 <pid>` writes one at the next state sample (before a planned shutdown).
 """
 # smoke: nParticles=30 dieRadius=3.0 targetDensity=0.55 punchSpeed=5.0 fillCache=False quiet=True
 
@@ -18,6 +19,8 @@ from yade_ext.scenarios import die3d
 
 p = params.read_params(die3d.DEFAULTS)
 checkpoint = die3d.checkpoint(p)  # every checkpointInterval s; a re-run of the same row resumes from it
+if checkpoint is not None:
+    checkpoint.write_on_signal()  # and at once on `kill -USR1 <pid>`
 with output.RunDirectory("die_3d", p.description) as run:
     handles, series, energies, summary = die3d.run(p, vtk_dir=run.path / "paraview", checkpoint=checkpoint)
     summary["vtk_files"] = run.final_paths(summary["vtk_files"])

@@ -22,8 +22,9 @@ from yade_ext import checkpoint as ckpt
 from yade_ext.scenarios import die3d
 
 ROOT = Path(__file__).resolve().parent.parent
-SMALL_QS = dict(nParticles=60, dieRadius=3.0, targetDensity=0.62, punchSpeed=5.0, eject=True, ejectDistance=1.0)
-SMALL_IMPACT = dict(mode="impact", nParticles=60, dieRadius=3.0, compactionEnergy=0.5, strokes=2, restTime=1e-6,
+SMALL_QS = dict(nParticles=30, dieRadius=3.0, targetDensity=0.55, punchSpeed=5.0, eject=True, ejectDistance=1.0,
+                stateInterval=2e-7)
+SMALL_IMPACT = dict(mode="impact", nParticles=30, dieRadius=3.0, compactionEnergy=0.5, strokes=2, restTime=1e-6,
                     punchSpeed=5.0)
 
 
@@ -38,7 +39,8 @@ class Stopped(Exception):
 
 
 class StoppingCheckpoint(ckpt.Checkpoint):
-    """Writes at every sample; raises Stopped after its ``after``-th checkpoint in phase ``phase``."""
+    """Due at every sample, writes at the ``after``-th sample of phase ``phase`` (the others are
+    skipped: writing all of them made the tests slow) and raises Stopped."""
 
     def __init__(self, *a, phase, after, **kw):
         super().__init__(*a, **kw)
@@ -48,11 +50,24 @@ class StoppingCheckpoint(ckpt.Checkpoint):
         return True
 
     def save(self, state, attachments=()):
-        super().save(state, attachments)
-        if state["compaction"]["phase"] == self.stop_phase:
-            self.in_phase += 1
-            if self.in_phase == self.after:
-                raise Stopped
+        if state["compaction"]["phase"] != self.stop_phase:
+            return
+        self.in_phase += 1
+        if self.in_phase == self.after:
+            super().save(state, attachments)
+            raise Stopped
+
+
+_NEVER_STOPPED = {}
+
+
+def never_stopped(**kw):
+    """(series, summary) of the run of params(**kw) never stopped, run once per module."""
+    key = tuple(sorted(kw.items()))
+    if key not in _NEVER_STOPPED:
+        _, series, _, summary = die3d.run(params(**kw))
+        _NEVER_STOPPED[key] = series, summary
+    return _NEVER_STOPPED[key]
 
 
 def stopped_and_resumed(p, tmp_path, phase, after, vtk_dir=None):
@@ -103,10 +118,10 @@ def assert_same_bookkeeping(a, b):
 def test_quasistatic_run_resumed_in_any_phase_is_the_uninterrupted_run(tmp_path, phase, after):
     """The punch is kinematic: the densities are the same to rounding over the whole run, and so
     are the results that integrate over the packing (peak pressure, work, springback). Not the
-    ejection force: 1000 times smaller than the pressing force in this 60-particle compact, it is
-    the friction of a few particles and as sensitive to rounding as an impact."""
+    ejection force: 1000 times smaller than the pressing force in a 60-particle compact, it is the
+    friction of a few particles and as sensitive to rounding as an impact."""
     p = params(**SMALL_QS)
-    _, series_a, _, a = die3d.run(p)
+    series_a, a = never_stopped(**SMALL_QS)
     b, series_b, _, cp = stopped_and_resumed(p, tmp_path, phase, after)
     assert_same_trajectory(series_a, series_b, b["resumes"][0]["time_s"])
     assert_same_bookkeeping(a, b)
@@ -117,15 +132,16 @@ def test_quasistatic_run_resumed_in_any_phase_is_the_uninterrupted_run(tmp_path,
         assert_allclose(b[key], a[key], rtol=1e-4, err_msg=key)
 
 
-@pytest.mark.parametrize("phase,after", [("stroke 1 of 2", 5), ("rest after stroke 1", 2), ("stroke 2 of 2", 3)])
+@pytest.mark.parametrize("phase,after", [("rest after stroke 1", 2), ("stroke 2 of 2", 3)])
 def test_impact_strokes_resumed_in_a_stroke_or_a_rest_are_the_uninterrupted_run(tmp_path, phase, after):
-    """Two strokes: stopped in the first, in the rest between them (the hold has happened, the restack
-    not yet), or in the second (after the restack): the trajectory continues, the restack and the
-    second hammer's energy are done once. The whole runs are not compared: a 60-particle impact is
-    chaotic (moving one particle by 1e-16 R changes the first stroke's density by 0.1 %, its length
-    by 13 %), so rounding alone makes two runs part after a few hundred samples."""
+    """Two strokes: stopped in the rest between them (the hold has happened, the restack not yet) or
+    in the second (after the restack; a stop inside a phase is the quasi-static test's too): the
+    trajectory continues, the restack and the second hammer's energy are done once. The whole runs
+    are not compared: a small impact is chaotic (in a 60-particle one, moving one particle by
+    1e-16 R changed the first stroke's density by 0.1 %, its length by 13 %), so rounding alone
+    makes two runs part after a few hundred samples."""
     p = params(**SMALL_IMPACT)
-    _, series_a, _, a = die3d.run(p)
+    series_a, a = never_stopped(**SMALL_IMPACT)
     b, series_b, _, _ = stopped_and_resumed(p, tmp_path, phase, after)
     assert_same_trajectory(series_a, series_b, b["resumes"][0]["time_s"])
     assert_same_bookkeeping(a, b)
@@ -186,47 +202,88 @@ def test_an_interrupted_write_leaves_the_previous_checkpoint(tmp_path, monkeypat
     assert state == {"step": 1} and meta["params"] == {"a": 1}
 
 
-def test_killed_script_resumes(tmp_path):
-    """scripts/die_3d.py through bin/yade, killed (SIGKILL) once it has written a checkpoint in the
-    unloading phase, started again with the same arguments: it resumes, its results are those of a
-    run that was never killed, and it removes the checkpoint once its results are written."""
-    args = ["nParticles=30", "dieRadius=3.0", "targetDensity=0.55", "punchSpeed=5.0", "quiet=True", "vtkSnapshots=False",
-            "stateInterval=2e-7"]
-    env = dict(os.environ, YADE_EXT_OUT=str(tmp_path / "out"))
-    # the fill is shared with the scenario's cache (YADE_EXT_OUT moves it): make it once
-    cmd = [str(ROOT / "bin" / "yade"), "-n", "-x", str(ROOT / "scripts" / "die_3d.py")]
-    r = subprocess.run(cmd + args + ["checkpointInterval=0"], env=env, capture_output=True, text=True, timeout=300,
-                       stdin=subprocess.DEVNULL)
+SCRIPT_ARGS = ["nParticles=30", "dieRadius=3.0", "targetDensity=0.55", "punchSpeed=5.0", "quiet=True", "vtkSnapshots=False",
+               "stateInterval=2e-7"]
+YADE = [str(ROOT / "bin" / "yade"), "-n", "-x", str(ROOT / "scripts" / "die_3d.py")]
+
+
+@pytest.fixture(scope="module")
+def script_reference(tmp_path_factory):
+    """The small script run never stopped (no checkpoints): (summary, output root with its fill cache)."""
+    out = tmp_path_factory.mktemp("ckpt_out")
+    r = subprocess.run(YADE + SCRIPT_ARGS + ["checkpointInterval=0"], env=dict(os.environ, YADE_EXT_OUT=str(out)),
+                       capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
     assert r.returncode == 0, r.stdout + r.stderr
-    (ref_dir,) = [d for d in (tmp_path / "out" / "die_3d").iterdir() if d.is_dir() and not d.name.startswith(".")]
-    ref = json.loads((ref_dir / "summary.json").read_text())
-    args.append("checkpointInterval=1e-9")  # a checkpoint after every sample
-    proc = subprocess.Popen(cmd + args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                            start_new_session=True)
-    checkpoints = tmp_path / "out" / "die_3d" / ".checkpoints"
+    (ref_dir,) = [d for d in (out / "die_3d").iterdir() if d.is_dir() and not d.name.startswith(".")]
+    return json.loads((ref_dir / "summary.json").read_text()), out
+
+
+def _kill_when(args, out, written, poke=None):
+    """Start the script with ``args``; SIGKILL it once ``written(checkpoint directory)`` is true
+    (``poke(proc)`` is called while waiting); returns the checkpoints' directory."""
+    checkpoints = out / "die_3d" / ".checkpoints"
+    proc = subprocess.Popen(YADE + args, env=dict(os.environ, YADE_EXT_OUT=str(out)), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 300
     try:
         while time.time() < deadline and proc.poll() is None:
             metas = list(checkpoints.glob("*/meta.json")) if checkpoints.is_dir() else []
-            if metas and "unloading" in _pickled_phase(metas[0].parent):
+            if metas and written(metas[0].parent):
                 os.killpg(proc.pid, signal.SIGKILL)
                 break
+            if poke:
+                poke(proc)
             time.sleep(0.05)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-    assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed in its unloading phase"
-    r = subprocess.run(cmd + args, env=env, capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+    assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed"
+    return checkpoints
+
+
+def _rerun_and_compare(args, out, checkpoints, ref):
+    r = subprocess.run(YADE + args, env=dict(os.environ, YADE_EXT_OUT=str(out)), capture_output=True, text=True,
+                       timeout=300, stdin=subprocess.DEVNULL)
     assert r.returncode == 0, r.stdout + r.stderr
-    (run_dir,) = [d for d in (tmp_path / "out" / "die_3d").iterdir() if d.is_dir() and not d.name.startswith(".")
-                  and d != ref_dir]
+    runs = [d for d in (out / "die_3d").iterdir() if d.is_dir() and not d.name.startswith(".")]
+    run_dir = max(runs, key=lambda d: (d / "summary.json").stat().st_mtime)  # the run just made
     got = json.loads((run_dir / "summary.json").read_text())
     assert len(got["resumes"]) == 1
     assert got["steps"] == ref["steps"]
     for key in ("final_relative_density", "max_upper_punch_pressure_Pa", "springback"):
         assert_allclose(got[key], ref[key], rtol=1e-4, err_msg=key)
     assert not [d for d in checkpoints.iterdir() if not d.name.startswith(".")], "checkpoint left after the results"
+    return got
+
+
+def test_killed_script_resumes(script_reference):
+    """scripts/die_3d.py through bin/yade, killed (SIGKILL) once it has written a checkpoint in the
+    unloading phase, started again with the same arguments: it resumes, its results are those of a
+    run that was never killed, and it removes the checkpoint once its results are written."""
+    ref, out = script_reference
+    args = SCRIPT_ARGS + ["checkpointInterval=1e-9"]  # a checkpoint after every sample
+    checkpoints = _kill_when(args, out, lambda d: "unloading" in _pickled_phase(d))
+    _rerun_and_compare(args, out, checkpoints, ref)
+
+
+def test_sigusr1_writes_a_checkpoint_at_once(script_reference):
+    """With checkpoints an hour apart, ``kill -USR1`` makes the running script write one at its next
+    sample; killed after it, the script resumes from it."""
+    ref, out = script_reference
+    args = SCRIPT_ARGS + ["checkpointInterval=3600"]
+    sent = []
+
+    def poke(proc):
+        # once the script has its run directory it has installed the handler (without one, SIGUSR1
+        # would end the process)
+        if not sent and list((out / "die_3d").glob(f".*.tmp-{proc.pid}")):
+            os.kill(proc.pid, signal.SIGUSR1)
+            sent.append(time.time())
+    checkpoints = _kill_when(args, out, lambda d: bool(_pickled_phase(d)), poke)
+    assert sent
+    got = _rerun_and_compare(args, out, checkpoints, ref)
+    assert got["resumes"][0]["iter"] > 0
 
 
 def _pickled_phase(directory):

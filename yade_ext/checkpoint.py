@@ -66,10 +66,28 @@ class Checkpoint:
         self.path = Path(root or output.out_root()) / scenario / ".checkpoints" / f"{description}-{key}"
         self.t_last = time.perf_counter()
         self.saved = 0
+        self.requested = False
 
     def due(self):
-        """True when ``interval`` s of wall clock have passed since the last checkpoint (or the start)."""
-        return time.perf_counter() - self.t_last >= self.interval
+        """True when ``interval`` s of wall clock have passed since the last checkpoint (or the
+        start), or a checkpoint was requested (:meth:`request`, :meth:`write_on_signal`)."""
+        return self.requested or time.perf_counter() - self.t_last >= self.interval
+
+    def request(self):
+        """Ask for a checkpoint at the run's next chance (its next state sample)."""
+        self.requested = True
+
+    def write_on_signal(self, signum=None):
+        """Request a checkpoint when the process receives ``signum`` (default SIGUSR1): ``kill -USR1
+        <pid>`` before a planned shutdown loses nothing but the steps since the run's last sample.
+        Only the main thread can install a handler; elsewhere this warns and does nothing."""
+        import signal
+        import warnings
+        signum = signal.SIGUSR1 if signum is None else signum
+        try:
+            signal.signal(signum, lambda *_: self.request())
+        except ValueError as e:  # not the main thread
+            warnings.warn(f"checkpoint: no handler for signal {signum}: {e}")
 
     def exists(self):
         return (self.path / META_FILE).is_file()
@@ -102,6 +120,7 @@ class Checkpoint:
             shutil.rmtree(old)
         self.t_last = time.perf_counter()
         self.saved += 1
+        self.requested = False
 
     def load(self):
         """Load the checkpoint's scene into O and return (state, meta); None if there is no usable
