@@ -202,6 +202,32 @@ def test_an_interrupted_write_leaves_the_previous_checkpoint(tmp_path, monkeypat
     assert state == {"step": 1} and meta["params"] == {"a": 1}
 
 
+def test_a_failed_write_warns_and_the_run_goes_on(tmp_path, monkeypatch):
+    """Disk full while writing a checkpoint (O.save fails): a warning, no half-written directory, the
+    previous checkpoint kept, and the run finishes with the results of a run without checkpoints
+    (bit for bit: writing a checkpoint does not disturb the run)."""
+    p = params(**SMALL_QS)
+    series_a, a = never_stopped(**SMALL_QS)
+    cp = die3d.checkpoint(p, root=tmp_path)
+    calls, real_save = [], ckpt._save_scene
+
+    def full_disk(path):
+        calls.append(path)
+        if len(calls) > 1:  # the first one is written
+            raise OSError(28, "No space left on device")
+        real_save(path)
+    monkeypatch.setattr(ckpt, "_save_scene", full_disk)
+    cp.request()
+    cp.interval = 1e-9  # due at every sample from the first one on
+    with pytest.warns(RuntimeWarning, match="No space left on device"):
+        _, series_b, _, b = die3d.run(p, checkpoint=cp)
+    assert len(calls) > 2 and cp.saved == 1 and cp.exists()
+    assert [d.name for d in cp.path.parent.iterdir()] == [cp.path.name]  # no temporary directory left
+    assert_array_equal(series_b["density"], series_a["density"])
+    assert_array_equal(series_b["upper_force"], series_a["upper_force"])
+    assert b["resumes"] == []
+
+
 SCRIPT_ARGS = ["nParticles=30", "dieRadius=3.0", "targetDensity=0.55", "punchSpeed=5.0", "quiet=True", "vtkSnapshots=False",
                "stateInterval=2e-7"]
 YADE = [str(ROOT / "bin" / "yade"), "-n", "-x", str(ROOT / "scripts" / "die_3d.py")]

@@ -40,6 +40,15 @@ def parameters_key(params):
     return hashlib.sha256(json.dumps(params, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
+def _save_scene(path):
+    """``O.save`` with YADE's I/O failures as OSError (it raises RuntimeError)."""
+    from yade import O
+    try:
+        O.save(str(path))
+    except RuntimeError as e:
+        raise OSError(f"O.save({str(path)!r}): {e}") from e
+
+
 def code_version():
     """The git commit of the yade_ext clone (with ``+modified`` if its tree differs), or None."""
     root = Path(__file__).resolve().parent.parent
@@ -94,14 +103,36 @@ class Checkpoint:
 
     def save(self, state, attachments=()):
         """Write the scene and ``state`` (picklable) as the run's checkpoint, replacing the previous
-        one; ``attachments``: files the run wrote so far (copied, :meth:`restore_attachments`)."""
-        from yade import O
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        one; ``attachments``: files the run wrote so far (copied, :meth:`restore_attachments`).
+        Returns True when written. A write that fails for the file system (OSError: disk full, quota,
+        permissions; YADE's error from ``O.save``) warns and returns False, leaving the previous
+        checkpoint: a long run goes on rather than dying for its checkpoint. Any other error (a state
+        that cannot be pickled: a bug) is raised. Nothing half-written is left either way."""
+        import warnings
         tmp = self.path.parent / f".{self.path.name}.tmp-{os.getpid()}"
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        tmp.mkdir()
-        O.save(str(tmp / SCENE_FILE))
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            if tmp.exists():
+                shutil.rmtree(tmp)
+            tmp.mkdir()
+            self._write(tmp, state, attachments)
+            self._replace(tmp)
+        except OSError as e:
+            warnings.warn(f"checkpoint: could not write {self.path} ({e}); the run goes on, the previous checkpoint "
+                          f"({'kept' if self.exists() else 'none'}) stays; next try in {self.interval:g} s", RuntimeWarning)
+            self.t_last, self.requested = time.perf_counter(), False
+            return False
+        finally:
+            if tmp.exists():
+                shutil.rmtree(tmp, ignore_errors=True)
+        self.t_last = time.perf_counter()
+        self.saved += 1
+        self.requested = False
+        return True
+
+    def _write(self, tmp, state, attachments):
+        from yade import O
+        _save_scene(tmp / SCENE_FILE)
         with open(tmp / STATE_FILE, "wb") as f:
             pickle.dump(state, f, protocol=pickle.HIGHEST_PROTOCOL)
         if attachments:
@@ -112,15 +143,20 @@ class Checkpoint:
                     written=time.strftime("%Y-%m-%d %H:%M:%S"))
         # meta.json last: a directory without it is not a checkpoint
         (tmp / META_FILE).write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")
+
+    def _replace(self, tmp):
+        """The complete ``tmp`` in place of the checkpoint (the old one back if the swap fails)."""
         old = self.path.parent / f".{self.path.name}.old-{os.getpid()}"
         if self.path.exists():
             self.path.rename(old)
-        tmp.rename(self.path)
+        try:
+            tmp.rename(self.path)
+        except OSError:
+            if old.exists():
+                old.rename(self.path)
+            raise
         if old.exists():
             shutil.rmtree(old)
-        self.t_last = time.perf_counter()
-        self.saved += 1
-        self.requested = False
 
     def load(self):
         """Load the checkpoint's scene into O and return (state, meta); None if there is no usable
