@@ -71,7 +71,8 @@ def never_stopped(**kw):
 
 
 def stopped_and_resumed(p, tmp_path, phase, after, vtk_dir=None):
-    """The run of ``p`` stopped after its ``after``-th sample of ``phase``, then resumed: (summary, series, checkpoint)."""
+    """The run of ``p`` stopped after its ``after``-th sample of ``phase``, then resumed: (summary, series,
+    energies, checkpoint)."""
     ref = die3d.checkpoint(p, root=tmp_path)
     stopping = StoppingCheckpoint("die_3d", p.description, ref.params, 1.0, root=tmp_path, phase=phase, after=after)
     assert stopping.path == ref.path
