@@ -177,7 +177,8 @@ def test_other_parameters_or_resume_false_do_not_resume(tmp_path):
     meta = json.loads((stopping.path / ckpt.META_FILE).read_text())
     meta["format"] = -1
     (stopping.path / ckpt.META_FILE).write_text(json.dumps(meta))
-    assert die3d.checkpoint(p, root=tmp_path).load() is None
+    with pytest.warns(RuntimeWarning, match="not resumed"):
+        assert die3d.checkpoint(p, root=tmp_path).load() is None
 
 
 def test_bad_checkpoint_interval_is_named():

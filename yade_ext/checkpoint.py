@@ -160,12 +160,17 @@ class Checkpoint:
 
     def load(self):
         """Load the checkpoint's scene into O and return (state, meta); None if there is no usable
-        checkpoint (none, another format, other parameters: the key makes the last a hash collision)."""
+        checkpoint (none; or, with a warning, one of another format or other parameters: the key
+        makes the last a hash collision). The run then starts anew and its first checkpoint
+        replaces the unusable one."""
+        import warnings
         from yade import O
         if not self.exists():
             return None
         meta = json.loads((self.path / META_FILE).read_text())
         if meta.get("format") != FORMAT_VERSION or meta.get("params") != json.loads(json.dumps(self.params, default=str)):
+            warnings.warn(f"checkpoint: {self.path} is of format {meta.get('format')} (this is {FORMAT_VERSION}) or of other "
+                          "parameters: not resumed, the run starts anew", RuntimeWarning)
             return None
         with open(self.path / STATE_FILE, "rb") as f:
             state = pickle.load(f)
