@@ -181,6 +181,22 @@ def test_other_parameters_or_resume_false_do_not_resume(tmp_path):
         assert die3d.checkpoint(p, root=tmp_path).load() is None
 
 
+def test_existing_lists_a_runs_checkpoints_for_yade_sweep(tmp_path):
+    """yade-sweep reports the rows that will resume: checkpoint.existing finds ``<description>-<key>``
+    directories with a meta.json, not those of a longer description or without meta.json."""
+    from yade import O
+    O.dt = 1e-9
+    O.run(3, True)  # O.time = 3 ns
+    ckpt.Checkpoint("s", "qs", {"a": 1}, 1.0, root=tmp_path).save({"x": 1})
+    ckpt.Checkpoint("s", "qs_more", {"a": 1}, 1.0, root=tmp_path).save({"x": 2})
+    (tmp_path / "s" / ".checkpoints" / "qs-0123456789abcdef").mkdir()  # no meta.json: not a checkpoint
+    found = ckpt.existing(tmp_path / "s", "qs")
+    assert len(found) == 1 and found[0]["params"] == {"a": 1} and found[0]["iter"] == 3
+    assert found[0]["time_s"] == pytest.approx(3e-9, rel=1e-12)
+    assert Path(found[0]["path"]).name.startswith("qs-")
+    assert ckpt.existing(tmp_path / "s", "other") == []
+
+
 def test_bad_checkpoint_interval_is_named():
     with pytest.raises(ValueError, match="checkpointInterval"):
         die3d.run(params(**SMALL_QS, checkpointInterval=-1.0))

@@ -62,6 +62,19 @@ def code_version():
     return (commit + ("+modified" if dirty else "")) if commit else None
 
 
+def existing(scenario_dir, description):
+    """The checkpoints a run ``description`` left in ``scenario_dir``/.checkpoints/ (any parameters):
+    their meta.json contents, each with its ``path``; for tools that report what will resume."""
+    found = []
+    for meta in sorted((Path(scenario_dir) / ".checkpoints").glob(f"{description}-*/{META_FILE}")):
+        if meta.parent.name[len(description) + 1:].isalnum():  # <description>-<key>, not a longer description
+            try:
+                found.append(dict(json.loads(meta.read_text()), path=str(meta.parent)))
+            except (OSError, ValueError):
+                continue  # being replaced, or not ours
+    return found
+
+
 class Checkpoint:
     """Checkpoints of one run. ``interval`` [s of wall clock] between checkpoints (> 0);
     ``params``: the parameters that identify the run (a dict of plain values)."""

@@ -407,6 +407,11 @@ def run_sweep(table, script, scheduler=None, workers=None, threads_per_job=1, re
     if report.skipped:
         echo(f"yade-sweep: skipping {len(report.skipped)} rows already done with the same parameters "
              f"({', '.join(report.skipped)}; --force reruns them)")
+    from . import checkpoint
+    for row in todo:
+        for cp in checkpoint.existing(out_root / scenario, row.description):
+            echo(f"yade-sweep: {row.description} has a checkpoint (t = {cp.get('time_s', 0) * 1e6:.2f} µs, step "
+                 f"{cp.get('iter')}, written {cp.get('written')}): the script resumes from it if its parameters are the row's")
     if todo:
         _run_rows(todo, table, script, scenario, out_root, report, scheduler, workers, threads_per_job,
                   retries, nice, force_fetch, echo)
