@@ -89,6 +89,8 @@ class Checkpoint:
         self.t_last = time.perf_counter()
         self.saved = 0
         self.requested = False
+        # the code this process runs, read now: the clone's HEAD may move while a long run goes on
+        self.code = code_version()
 
     def due(self):
         """True when ``interval`` s of wall clock have passed since the last checkpoint (or the
@@ -152,7 +154,7 @@ class Checkpoint:
             (tmp / ATTACHMENTS).mkdir()
             for f in attachments:
                 shutil.copy2(f, tmp / ATTACHMENTS / Path(f).name)
-        meta = dict(format=FORMAT_VERSION, params=self.params, time_s=O.time, iter=O.iter, code=code_version(),
+        meta = dict(format=FORMAT_VERSION, params=self.params, time_s=O.time, iter=O.iter, code=self.code,
                     written=time.strftime("%Y-%m-%d %H:%M:%S"))
         # meta.json last: a directory without it is not a checkpoint
         (tmp / META_FILE).write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")

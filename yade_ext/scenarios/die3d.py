@@ -858,8 +858,7 @@ def _resume(p, cp, vtk_dir):
     h["series"] = recorders.ParticleSeries.attach(engine["particleRecorder"], h["record"])
     h["work"] = engine["punchWork"]
     c = Compaction(p, h, state["compaction"])
-    from .. import checkpoint as ckpt
-    code, now_code = meta.get("code"), ckpt.code_version()
+    code, now_code = meta.get("code"), cp.code
     c.resumes.append(dict(iter=O.iter, time_s=O.time, checkpoint_written=meta.get("written"), checkpoint_code=code,
                           code=now_code))
     if vtk_dir is not None and state["vtk"] is not None:
