@@ -576,7 +576,7 @@ class Compaction:
         handles = {k: v for k, v in self.h.items() if k not in ("series", "work")}
         vtk = self.snaps.state() if self.snaps else None
         self.checkpoint.save(dict(compaction=self.state(), handles=handles, vtk=vtk),
-                             attachments=self.snaps.paths() if self.snaps else ())
+                             attachments=self.snaps.files if self.snaps else ())
 
     def gap(self):
         from yade import O
@@ -847,7 +847,8 @@ def checkpoint(p, root=None):
 
 
 def _resume(p, cp, vtk_dir):
-    """(handles, Compaction) from the checkpoint ``cp`` (its scene loaded into O), or None."""
+    """(handles, Compaction, ParaView numbering state) from the checkpoint ``cp`` (its scene loaded
+    into O), or None."""
     from yade import O
     loaded = cp.load()
     if loaded is None:
@@ -863,12 +864,11 @@ def _resume(p, cp, vtk_dir):
                           code=now_code))
     if vtk_dir is not None and state["vtk"] is not None:
         cp.restore_attachments(vtk_dir)
-    c.snaps_state = state["vtk"]
     if not p.quiet:
         print(f"die_3d: resuming from the checkpoint {cp.path} (written {meta.get('written')}; t = {O.time * 1e6:.2f} µs, "
               f"step {O.iter}, phase {c.phase!r})" + ("" if code == now_code else
                                                      f"; it was written by yade_ext {code}, this is {now_code}"), flush=True)
-    return h, c
+    return h, c, state["vtk"]
 
 
 def run(p, vtk_dir=None, fill_result=None, checkpoint=None):
@@ -880,17 +880,17 @@ def run(p, vtk_dir=None, fill_result=None, checkpoint=None):
     _check(p)
     t_wall0 = time.perf_counter()
     resumed = _resume(p, checkpoint, vtk_dir) if (checkpoint is not None and p.resume) else None
+    vtk_state = None
     if resumed is not None:
-        h, c = resumed
+        h, c, vtk_state = resumed
     else:
         prog = Progress(p.progressInterval, p.quiet)
         fr = fill_result if fill_result is not None else fill(p, lambda ph, text, i, n: prog(ph, text, i, n))
         h = build(p, fr)
         c = Compaction(p, h)
         c.sample()
-        c.snaps_state = None
     c.checkpoint = checkpoint
-    c.snaps = VTKSnapshots(vtk_dir, h, c.snaps_state) if (vtk_dir is not None and p.vtkSnapshots) else None
+    c.snaps = VTKSnapshots(vtk_dir, h, vtk_state) if (vtk_dir is not None and p.vtkSnapshots) else None
     if c.snaps and resumed is None:
         c.snaps.snapshot("fill")
     c.start_clocks(t_wall0)
@@ -1037,9 +1037,6 @@ class VTKSnapshots:
     def state(self):
         return dict(counts=(self.exporter.spheresSnapCount, self.exporter.facetsSnapCount),
                     files=[os.path.basename(f) for f in self.files])
-
-    def paths(self):
-        return list(self.files)
 
     def snapshot(self, label):
         from yade import O
