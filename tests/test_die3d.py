@@ -55,6 +55,38 @@ def test_tall_wall_triangles_cover_the_faces():
         assert_allclose(width_at_bottom, (1 - 0.005) * np.linalg.norm(b - a), rtol=1e-12)
 
 
+@pytest.mark.parametrize("r", [0.5, 1.0, 1.2, 1.4, 2.0])
+def test_area_of_a_square_die_within_a_radius_is_the_disc_minus_its_segments(r):
+    """Square of half side a = 1 against the closed form: pi r^2 for r <= a (tangent at r = a),
+    pi r^2 - 4 (r^2 acos(a/r) - a sqrt(r^2 - a^2)) up to the corners, 4 a^2 beyond."""
+    if r <= 1:
+        exact = math.pi * r * r
+    elif r >= math.sqrt(2):
+        exact = 4.0
+    else:
+        exact = math.pi * r * r - 4 * (r * r * math.acos(1 / r) - math.sqrt(r * r - 1))
+    assert_allclose(dies.area_within_radius(dies.square(1.0), r), exact, rtol=1e-12)
+
+
+def test_radial_rings_of_a_gear_die_count_only_its_cross_section():
+    """A uniform grid of small spheres filling a 12-tooth gear profile: every ring has the same
+    solid fraction (the grid's) when the ring's area is the die's cross-section within it, while the
+    full annulus would report the teeth ring 30-40 % low; the areas add up to the profile's."""
+    prof = dies.gear_profile(13.0, 16.5, 12)
+    g = np.arange(-16.5, 16.5, 0.05) + 0.025
+    xy = np.array([(x, y) for x in g for y in g])
+    xy = xy[dies.signed_distance(xy, prof) > 0]
+    r = np.full(len(xy), 0.01)
+    fraction = 4 / 3 * math.pi * 0.01 ** 3 / 0.05 ** 2  # one sphere per 0.05 x 0.05 cell, per unit height
+    r_out = float(np.hypot(prof[:, 0], prof[:, 1]).max())
+    edges, per = packing3d.ring_solid_fractions(xy, r, r_out, 5, prof)
+    assert_allclose(per, fraction, rtol=0.02)  # the grid's discreteness at the rings' edges
+    _, annulus = packing3d.ring_solid_fractions(xy, r, r_out, 5)
+    assert annulus[-1] < 0.7 * fraction
+    rings = np.diff([dies.area_within_radius(prof, e) for e in edges])
+    assert_allclose(rings.sum(), dies.polygon_area(prof), rtol=1e-12)
+
+
 def test_relative_density_of_a_cubic_lattice_block_in_a_square_die():
     """4 x 4 x 3 touching spheres on a cubic lattice in a square die of side 8 R (facets, from an STL
     file read by ymport.stl) between punches touching the block: relative density pi/6 (1e-6, the

@@ -107,6 +107,40 @@ def signed_distance(points, profile):
     return np.where(inside, d, -d)
 
 
+def area_within_radius(profile, radius):
+    """Area of the die's cross-section within ``radius`` of the die axis (the polygon intersected
+    with the disc of that radius about the origin) [m^2], exact: the sum over the edges (p, q) of the
+    signed area of the triangle (0, p, q) intersected with the disc; a piece of an edge inside the
+    disc adds its triangle, a piece outside adds the circular sector r^2 dtheta / 2. The radial
+    density profile divides by this: in a gear die the outer rings hold teeth and die steel, and a
+    ring's full annulus would count the steel as pores."""
+    p = _check_profile(profile)
+    r = float(radius)
+    if not r >= 0:
+        raise ValueError(f"radius={radius} must be >= 0")
+    if r == 0:
+        return 0.0
+    total = 0.0
+    for a, b in zip(p, np.roll(p, -1, axis=0)):
+        # points where the segment a + t (b - a), 0 <= t <= 1, crosses the circle: |a + t d|^2 = r^2
+        d = b - a
+        A, B, C = d @ d, 2 * (a @ d), a @ a - r * r
+        cuts = [0.0]
+        disc = B * B - 4 * A * C
+        if disc > 0:
+            s = math.sqrt(disc)
+            cuts += sorted(t for t in ((-B - s) / (2 * A), (-B + s) / (2 * A)) if 0 < t < 1)
+        cuts.append(1.0)
+        for t0, t1 in zip(cuts[:-1], cuts[1:]):
+            u, v = a + t0 * d, a + t1 * d
+            mid = a + 0.5 * (t0 + t1) * d
+            if mid @ mid < r * r:  # inside the disc (a tangent point is not): the triangle (0, u, v)
+                total += 0.5 * (u[0] * v[1] - u[1] * v[0])
+            else:  # outside: the sector between the directions of u and v
+                total += 0.5 * r * r * math.atan2(u[0] * v[1] - u[1] * v[0], u @ v)
+    return total
+
+
 # --- meshes --------------------------------------------------------------------------------------
 
 def prism_triangles(profile, z0, z1):

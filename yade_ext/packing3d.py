@@ -95,13 +95,19 @@ def slice_solid_volumes(zc, r, edges):
     return np.diff(below)
 
 
-def ring_solid_fractions(xy, r, outer_radius, n_rings):
+def ring_solid_fractions(xy, r, outer_radius, n_rings, profile=None):
     """Solid fraction per ring of equal width (0..outer_radius) from the spheres' volumes binned by
     centre distance to the axis (a sphere counts entirely in the ring of its centre), per unit height:
-    returns (ring edges, solid volume per ring / ring area) [m]; divide by the height for a fraction."""
+    returns (ring edges, solid volume per ring / ring area) [m]; divide by the height for a fraction.
+    The ring area is that of the die's cross-section ``profile`` within the ring
+    (:func:`dies.area_within_radius`; the teeth and steel between them in a gear die's outer ring,
+    the corners of a polygonal "cylinder" are not pores); without a profile the full annulus."""
     d = np.hypot(xy[:, 0], xy[:, 1])
     edges = np.linspace(0, outer_radius, n_rings + 1)
     vol = 4.0 / 3.0 * math.pi * np.asarray(r) ** 3
     per = np.histogram(np.minimum(d, outer_radius * (1 - 1e-12)), bins=edges, weights=vol)[0]
-    area = math.pi * np.diff(edges ** 2)
+    if profile is None:
+        area = math.pi * np.diff(edges ** 2)
+    else:
+        area = np.diff([dies.area_within_radius(profile, e) for e in edges])
     return edges, per / area

@@ -965,10 +965,11 @@ def _analyse(p, h, c, info):
     # the last sample of every rest phase (compact at rest under held punches)
     rest_ends = [i for i in range(len(rows)) if rows[i]["phase"].startswith("rest")
                  and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]
-    # radial rings at the end (cylinder-like dies: rings up to the largest profile radius)
+    # radial rings at the end, up to the largest profile radius; each ring's area is the die's
+    # cross-section within it (in a gear die the outer ring holds the teeth and the steel between them)
     pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
     r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
-    ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings)
+    ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"])
     ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
     springback = None
     if info["H_unloaded"] is not None:
