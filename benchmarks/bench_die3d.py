@@ -4,7 +4,7 @@ of the quasi-static and impact scenes with 1 and 2 OpenMP threads, where the tim
 punch-work engine KinematicWork; plus the Python state sampling of the run loop), our law against YADE's
 Hertz-Mindlin on the same scene, and the peak resident memory.
 
-    bin/yade -n -x benchmarks/bench_die3d.py [nParticles=3000] [steps=3000] [threads='1,2'] [denseDensity=0.72]
+    bin/yade -n -x benchmarks/bench_die3d.py [nParticles=3000] [steps=3000] [threads='1,2'] [denseDensity=0.72] [denseOnly=True]
 
 Each thread count runs in its own ``bin/yade -n -jN`` process (YADE fixes the thread count at
 start; the script re-launches itself with ``worker=N``). A worker: (1) the fill of the scenario's
@@ -38,7 +38,7 @@ ROOT = Path(yade_ext.__file__).resolve().parent.parent  # __file__ of a YADE scr
 SCRIPT = ROOT / "benchmarks" / "bench_die3d.py"
 
 b = params.read_params(dict(nParticles=3000, steps=3000, repeats=2, threads="1,2", strokeSteps=60000, worker=0,
-                             part="fill", denseDensity=0.72, denseSpeed=10.0))
+                             part="fill", denseDensity=0.72, denseSpeed=10.0, denseOnly=False))
 
 
 def scenario(**kw):
@@ -126,7 +126,9 @@ def make_dense_state():
 def dense(steps, functors):
     """The step at compaction density, from the saved state of :func:`make_dense_state` (loaded
     in this fresh process, as a table row runs in its own): (1) our law as the rows run it, the
-    punch at the rows' 1 m/s, ``steps`` steps; (2) ours against Hertz-Mindlin on the same frozen
+    punch at the rows' 1 m/s, ``steps`` steps, with the interactions in the collider's order and
+    reordered by InteractionOrder (each from a fresh load of the state, alternating, best of
+    ``repeats``); (2) ours against Hertz-Mindlin on the same frozen
     packing: every particle's DOFs blocked and the punch stopped, the interactions cleared so that
     each law builds its own on the same overlaps (Hertz-Mindlin could not take over our plastic
     contacts in motion: elastic at 0.3 R overlaps, the packing would explode), ``steps`` steps
@@ -134,12 +136,23 @@ def dense(steps, functors):
     (engines.standard_engines with the scene's recorders dropped)."""
     state, meta = dense_state_path()
     info = json.loads(meta.read_text())
-    O.load(str(state))
+    from yade.wrapper import InsertionSortCollider, InteractionOrder
+    moving = {}
+    for order in ("collider", "morton", "collider", "morton")[:2 * b.repeats]:
+        # each from the same loaded state (same memory layout); the saved engine list predates
+        # InteractionOrder: "morton" inserts it after the collider, active whatever the threads
+        O.load(str(state))
+        if order == "morton":
+            eng = list(O.engines)
+            k = [i for i, e in enumerate(eng) if isinstance(e, InsertionSortCollider)][0]
+            O.engines = eng[:k + 1] + [InteractionOrder(minBodies=0, onlyWithThreads=False)] + eng[k + 1:]
+        upper = O.bodies[info["upper"]]
+        upper.state.vel = (0, 0, -die3d.DEFAULTS["punchSpeed"])
+        runner.run_steps(200)
+        wall, prof = profile(steps)
+        if order not in moving or wall < moving[order]["s_per_step"]:
+            moving[order] = dict(s_per_step=wall, profile=prof, contacts=real_contacts())
     upper = O.bodies[info["upper"]]
-    upper.state.vel = (0, 0, -die3d.DEFAULTS["punchSpeed"])
-    runner.run_steps(200)
-    moving_wall, moving_prof = profile(steps)
-    moving = dict(s_per_step=moving_wall, profile=moving_prof, contacts=real_contacts())
     upper.state.vel = (0, 0, 0)
     for i in info["ids"]:
         st = O.bodies[i].state
@@ -204,39 +217,44 @@ else:
         print(f"making the dense state (relative density {b.denseDensity}, not timed) ...", flush=True)
         worker(-1)
     for n in [int(x) for x in str(b.threads).split(",")]:
-        res = results[n] = worker(n)
+        res = results[n] = {} if b.denseOnly else worker(n)
         if b.denseDensity > 0:
             res["dense"] = worker(n, "dense")
-        f = res["fill"]
-        fill_text = "cached" if f["cached"] else f"made in {f['wall_s']:.0f} s"
-        cal = res["calibration_s"] + res.get("dense", {}).get("calibration_s", [])
-        print(f"{n} thread(s) (O.numThreads={res['threads']}), fill {fill_text} (relative density {f['density']:.3f}), "
-              f"peak RSS {res['peak_rss_MB']:.0f} MB; calibration workload {min(cal) * 1e3:.0f}-{max(cal) * 1e3:.0f} ms "
+        cal = res.get("calibration_s", []) + res.get("dense", {}).get("calibration_s", [])
+        print(f"{n} thread(s): calibration workload {min(cal) * 1e3:.0f}-{max(cal) * 1e3:.0f} ms "
               f"(start/end of the workers: the machine's own drift)")
-        for mode in ("quasistatic", "impact"):
-            m = res[mode]
-            print(f"  {mode:11s}: {1 / m['s_per_step']:7.1f} steps/s, {m['s_per_step'] / m['n'] * 1e6:6.3f} µs per particle-step "
-                  f"({m['n']} particles, {m['contacts']} contacts, dt {m['dt']:.3e} s)")
-            for k, v in m["profile"].items():
-                print(f"      {k:45s} {v * 1e6:9.1f} µs/step ({100 * v / m['s_per_step']:5.1f} %)")
-            print(f"      {'Python state sampling (per step, amortised)':45s} {m['python_sampling_s_per_step'] * 1e6:9.1f} µs/step "
-                  f"({100 * m['python_sampling_s_per_step'] / m['s_per_step']:5.1f} %)")
-        lm = res["law_vs_mindlin"]
-        print(f"  our law {lm['ours'] * 1e6:.0f} µs/step, Hertz-Mindlin {lm['mindlin'] * 1e6:.0f} µs/step: ratio "
-              f"{lm['ours'] / lm['mindlin']:.3f} (goal <= 1.05)")
+        if not b.denseOnly:
+            f = res["fill"]
+            fill_text = "cached" if f["cached"] else f"made in {f['wall_s']:.0f} s"
+            print(f"  O.numThreads={res['threads']}, fill {fill_text} (relative density {f['density']:.3f}), peak RSS {res['peak_rss_MB']:.0f} MB")
+            for mode in ("quasistatic", "impact"):
+                m = res[mode]
+                print(f"  {mode:11s}: {1 / m['s_per_step']:7.1f} steps/s, {m['s_per_step'] / m['n'] * 1e6:6.3f} µs per particle-step "
+                      f"({m['n']} particles, {m['contacts']} contacts, dt {m['dt']:.3e} s)")
+                for k, v in m["profile"].items():
+                    print(f"      {k:45s} {v * 1e6:9.1f} µs/step ({100 * v / m['s_per_step']:5.1f} %)")
+                print(f"      {'Python state sampling (per step, amortised)':45s} {m['python_sampling_s_per_step'] * 1e6:9.1f} µs/step "
+                      f"({100 * m['python_sampling_s_per_step'] / m['s_per_step']:5.1f} %)")
+            lm = res["law_vs_mindlin"]
+            print(f"  our law {lm['ours'] * 1e6:.0f} µs/step, Hertz-Mindlin {lm['mindlin'] * 1e6:.0f} µs/step: ratio "
+                  f"{lm['ours'] / lm['mindlin']:.3f} (goal <= 1.05)")
         if "dense" in res:
             d = res["dense"]
-            mv = d["moving"]
+            n_particles = len(d["made"]["ids"])
             print(f"  dense state (own process, from {dense_state_path()[0].name}): pressed to relative density {d['made']['density']:.3f} "
                   f"at {b.denseSpeed} m/s ({d['made']['steps']} steps, {d['made']['wall_s']:.0f} s, not timed), largest overlap "
                   f"{d['made']['max_overlap']:.2f} R")
-            print(f"    our law, punch at 1 m/s: {1 / mv['s_per_step']:7.1f} steps/s, {mv['s_per_step'] / res['quasistatic']['n'] * 1e6:6.3f} "
-                  f"µs per particle-step, {mv['s_per_step'] / mv['contacts'] * 1e9:5.0f} ns per contact-step ({mv['contacts']} contacts)")
-            for k, v in mv["profile"].items():
-                print(f"      {k:45s} {v * 1e6:9.1f} µs/step ({100 * v / mv['s_per_step']:5.1f} %)")
+            for order, mv in d["moving"].items():
+                print(f"    our law, punch at 1 m/s, interactions in {order} order: {1 / mv['s_per_step']:7.1f} steps/s, "
+                      f"{mv['s_per_step'] / n_particles * 1e6:6.3f} µs per particle-step, "
+                      f"{mv['s_per_step'] / mv['contacts'] * 1e9:5.0f} ns per contact-step ({mv['contacts']} contacts; best of {b.repeats})")
+                for k, v in mv["profile"].items():
+                    print(f"      {k:45s} {v * 1e6:9.1f} µs/step ({100 * v / mv['s_per_step']:5.1f} %)")
             fc = d["frozen_contacts"]
             print(f"    frozen packing: our law {d['frozen_ours'] * 1e6:.0f} µs/step ({fc['ours']} contacts), Hertz-Mindlin "
                   f"{d['frozen_mindlin'] * 1e6:.0f} µs/step ({fc['mindlin']} contacts): ratio {d['frozen_ours'] / d['frozen_mindlin']:.3f} (goal <= 1.05)")
+        if b.denseOnly:
+            continue
         qsm = res["quasistatic"]
         p = die3d.DEFAULTS
         # steps of qs_cylinder: the punch travels H_fill (1 - D_fill / 0.85) at punchSpeed, then about 5 % of that back
@@ -247,7 +265,12 @@ else:
         im = res["impact"]
         print(f"  projected impact stroke of {b.strokeSteps} steps: "
               f"{b.strokeSteps * (im['s_per_step'] + im['python_sampling_s_per_step']) / 60:.1f} min (goal <= 5 min)")
-    if 1 in results and 2 in results:
+    if 1 in results and 2 in results and "dense" in results[1]:
+        one, two = results[1]["dense"]["moving"], results[2]["dense"]["moving"]
+        for order in one:
+            print(f"speed-up 2 threads / 1 thread (dense, {order} order): {one[order]['s_per_step'] / two[order]['s_per_step']:.2f}; "
+                  f"against 1 thread in the collider's order: {one['collider']['s_per_step'] / two[order]['s_per_step']:.2f}")
+    if 1 in results and 2 in results and not b.denseOnly:
         for mode in ("quasistatic", "impact"):
             print(f"speed-up 2 threads / 1 thread ({mode}): "
                   f"{results[1][mode]['s_per_step'] / results[2][mode]['s_per_step']:.2f}")

@@ -3,6 +3,7 @@
     ThreadBudget               at most bodies / min_bodies_per_thread of the requested threads
     ForceResetter
     InsertionSortCollider      spheres, walls, boxes, facets
+    InteractionOrder           the interactions in space order (multi-threaded steps of large scenes)
     InteractionLoop            Ig2 (ScGeom for sphere-sphere/wall/box/facet),
                                Ip2 (ours-ours and FrictMat-ours), our Law2
     ElastoPlasticAdhesiveFaultCheck   turns a fault found inside the loop into an exception
@@ -57,7 +58,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     if not damping >= 0:
         raise ValueError(f"damping={damping} must be >= 0")
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
-    from yade.wrapper import ThreadBudget
+    from yade.wrapper import InteractionOrder, ThreadBudget
     engines = [
         # fewer threads than requested when the scene is too small for them to pay (cpp/ThreadBudget.hpp)
         ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else dict(minBodiesPerThread=min_bodies_per_thread))),
@@ -65,6 +66,9 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()],
                               **({} if integrator else dict(verletDist=0))),
+        # with 2 threads at compaction density 1.8x instead of 1.0-1.4x; one-thread runs untouched
+        # (cpp/InteractionOrder.hpp)
+        InteractionOrder(label="interactionOrder"),
         InteractionLoop(geoms, physs, laws),
         ElastoPlasticAdhesiveFaultCheck(),
     ]
