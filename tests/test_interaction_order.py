@@ -56,7 +56,7 @@ def python_keys():
 
 
 def pressed_scene(steps=3000):
-    """200 particles in a 5 R die pressed at 10 m/s from the settled fill: about 1000 contacts."""
+    """200 particles in a 5 R die pressed at 10 m/s from the settled fill: 370 real contacts, 1577 pairs."""
     h = die3d.build(params())
     runner.run_steps(steps)
     return h
@@ -67,7 +67,7 @@ def test_sorted_container_follows_the_morton_curve_and_keeps_every_pair():
     from yade.wrapper import InteractionOrder
     pressed_scene()
     before = python_keys()
-    assert len(before) > 500
+    assert len(before) > 300
     assert before != sorted(before), "the collider's order is already sorted: the test would not see a sort"
     order = InteractionOrder()
     order.sortNow()
@@ -81,7 +81,7 @@ def test_sorted_container_follows_the_morton_curve_and_keeps_every_pair():
 def test_the_physics_is_that_of_the_collider_order_to_rounding():
     """The same pressing (3000 + 2000 steps) with the container reordered every 100 steps and in the
     collider's order: every particle's position within 1e-9 R and the upper punch force within 1e-8
-    relative (observed 2e-12 R and 2e-12: only the order of the force sums differs). A reorder that
+    relative (observed 4e-11 R and 4e-10: only the order of the force sums differs). A reorder that
     lost or duplicated a pair would move the forces at once."""
     from yade import O
     from yade.wrapper import InteractionOrder

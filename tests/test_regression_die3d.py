@@ -10,8 +10,11 @@ is deterministic on one thread, so a cached fill is the fill that would be recom
 The eight rows of scripts/tables/die_3d.table (about 3000 particles each, from half an hour to
 hours on this machine) are stored from finished runs of the rows (``bin/yade-batch`` or
 ``bin/yade-sweep``, one thread per row) by ``bash tools/make_reference.sh die_3d --from-out ROW``
-and re-run and compared by ``bash tools/test.sh --table-regression -k table_row``. A row without
-a stored reference is reported as skipped with the command that stores it.
+and re-run and compared by ``bash tools/test.sh --table-regression -k table_row``, each from the
+fill it started from (``fill.npz`` beside its summary, seeded into the fill cache: the cylinder rows'
+fill was settled by the contact law before its tangential fix, which no code of today reproduces;
+see die3d.FILL_VERSION). A row without a stored reference is reported as skipped with the command
+that stores it.
 
 Tolerances as for the other scenarios: the runs are deterministic on one thread (OMP_NUM_THREADS=1
 in tests); scalars within rtol 1e-6, downsampled series within 1e-6 of their range. Random packings
@@ -44,7 +47,46 @@ def test_full_set(desc):
 def test_table_row(desc):
     if not (regression.REFERENCE_DIR / NAME / desc / "summary.json").exists():
         pytest.skip(f"no stored reference for {desc}: run the row, then bash tools/make_reference.sh {NAME} --from-out {desc}")
+    stored_fill = regression.REFERENCE_DIR / NAME / desc / "fill.npz"
+    if stored_fill.exists():  # the packing the row started from (see die3d.FILL_VERSION)
+        die3d.seed_fill(regression.reference_runs(NAME)[desc], stored_fill)
     regression.run_and_compare(NAME, desc, quiet=True, vtkSnapshots=False)
+
+
+def test_a_seeded_fill_is_the_fill_the_row_gets(tmp_path, monkeypatch):
+    """seed_fill puts the stored packing where die3d.fill finds it for the row's parameters."""
+    import numpy as np
+    monkeypatch.setenv("YADE_EXT_OUT", str(tmp_path))
+    p = regression.reference_runs(NAME)["qs_cylinder"]
+    stored = regression.REFERENCE_DIR / NAME / "qs_cylinder" / "fill.npz"
+    die3d.seed_fill(p, stored)
+    fr = die3d.fill(p)
+    with np.load(stored) as z:
+        assert fr["cached"] and np.array_equal(fr["centres"], z["centres"]) and fr["top"] == float(z["top"])
+
+
+def test_stored_fills_are_the_rows_fills():
+    """Each stored table row keeps the fill it started from: its fill relative density (solid volume
+    over the die's cross-section times the fill height, recomputed here) is the row's, and it is
+    accepted for the row's parameters (seed_fill checks the fill parameters it records)."""
+    import math
+    import numpy as np
+    from numpy.testing import assert_allclose
+    runs = regression.reference_runs(NAME)
+    stored = [d for d in TABLE if (regression.REFERENCE_DIR / NAME / d / "fill.npz").exists()]
+    assert stored, "no stored fills"
+    for desc in stored:
+        d = regression.REFERENCE_DIR / NAME / desc
+        with np.load(d / "fill.npz") as z:
+            solid = (4 / 3 * math.pi * z["radii"] ** 3).sum()
+            top = float(z["top"])
+        p = runs[desc]
+        area = die3d.die_geometry(p)[1]
+        ref = __import__("json").loads((d / "summary.json").read_text())
+        assert_allclose(solid / (area * top), ref["fill_relative_density"], rtol=1e-9, err_msg=desc)
+        with pytest.raises(ValueError, match="other fill parameters"):
+            wrong = __import__("types").SimpleNamespace(**dict(vars(p), seed=p.seed + 1))
+            die3d.seed_fill(wrong, d / "fill.npz")
 
 
 def test_every_reference_is_covered():

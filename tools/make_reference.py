@@ -61,4 +61,10 @@ for desc, p in runs.items():
     else:
         h, series, energies, summary = cfg["module"].run(p)
     d = regression.save(name, desc, summary, series, cfg["summary_keys"], cfg["series_keys"])
+    if from_out and hasattr(cfg["module"], "reference_files"):
+        import shutil
+        for stored_name, source in cfg["module"].reference_files(summary).items():
+            if not source.is_file():
+                raise SystemExit(f"make_reference: {source} (the {stored_name} of {desc}) is gone: the row cannot be stored")
+            shutil.copyfile(source, d / stored_name)
     print(f"make_reference: {name}/{desc} -> {d} ({summary['steps']} steps{', from out/' if from_out else ''})")

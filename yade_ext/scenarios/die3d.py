@@ -78,7 +78,11 @@ DENSITY_KEYS = ("0.65", "0.70", "0.75", "0.80", "0.85")
 # collision masks (groupMask): particles meet everything below 16; loading elements meet only their neighbours
 PARTICLE_MASK, UPPER_MASK, LOWER_MASK, DIE_MASK = 15, 2, 4, 8
 FIRST_ELEMENT_BIT = 16
-FILL_VERSION = 2  # bump when the fill algorithm changes (invalidates the cache)
+# Bump when the fill algorithm OR the contact law changes (the fill settles under the law's friction):
+# it invalidates every cached fill. 3: fills cached before the tangential fix of the law (issue 12)
+# were still served under version 2 (the default 3000-particle fill settled to a top of 1.734 mm,
+# the law of today to 1.766 mm); the table rows run on those fills keep them as reference_data.
+FILL_VERSION = 3
 
 DEFAULTS = dict(
     mode="quasistatic",        # 'quasistatic' or 'impact'
@@ -300,12 +304,44 @@ def _add_particles(centres, radii, kinds, mats):
     return ids
 
 
+def fill_cache_path(p, key=None):
+    """The cached settled fill of ``p`` (out/die_3d/.fill_cache/fill_<key>.npz)."""
+    return output.out_root() / "die_3d" / ".fill_cache" / f"fill_{key or fill_key(p)}.npz"
+
+
+def reference_files(summary):
+    """Files a stored table row keeps beside its summary ({name in reference_data: source}): the
+    settled fill it started from, so that the row can be re-run from the same packing whatever the
+    cache holds (tools/make_reference.py --from-out; tests/test_regression_die3d.py seeds it)."""
+    return {"fill.npz": fill_cache_path(None, summary["fill_key"])}
+
+
+def seed_fill(p, path):
+    """Put the stored fill ``path`` into the cache as the fill of ``p``, after checking that it was
+    settled with ``p``'s fill parameters (the ones it records); returns the cache path."""
+    import shutil
+    with np.load(path) as z:
+        stored = json.loads(str(z["params"]))
+        n = len(z["radii"])
+    wanted = json.loads(json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
+    differ = sorted(k for k in FILL_KEYS if stored.get(k) != wanted[k])
+    if differ or n != p.nParticles:
+        raise ValueError(f"seed_fill: {path} was settled with other fill parameters "
+                         f"({', '.join(f'{k}={stored.get(k)!r} not {wanted[k]!r}' for k in differ) or f'{n} particles'})")
+    f = fill_cache_path(p)
+    f.parent.mkdir(parents=True, exist_ok=True)
+    tmp = f.with_name(f".{f.name}.tmp-{os.getpid()}.npz")
+    shutil.copyfile(path, tmp)
+    tmp.replace(f)
+    return f
+
+
 def fill(p, progress=None):
     """Settled fill: dict(centres, radii, kinds, top, steps, wall_clock_s, cached, unbalanced, profile, area)."""
     _check(p)
-    cache = output.out_root() / "die_3d" / ".fill_cache"
     key = fill_key(p)
-    f = cache / f"fill_{key}.npz"
+    f = fill_cache_path(p, key)
+    cache = f.parent
     profile, area, tris, stl = die_geometry(p)
     if p.fillCache and f.is_file():
         with np.load(f) as z:
