@@ -12,8 +12,8 @@ namespace yade {
     OpenMP threads each thread's share of the loop (schedule(guided): consecutive blocks) touches
     bodies all over the packing. Reordered along a Morton (Z-order) curve of the pairs' positions,
     consecutive pairs share bodies and each thread's blocks are regions of the packing: at
-    compaction density (3000 particles, 18 800 pairs) 2 threads ran a step 1.8x faster than 1 with
-    this order, 1.0-1.4x without it (benchmarks/bench_die3d.py).
+    compaction density (3000 particles, 18 800 pairs) 2 threads ran a step 1.4-2.4x (median 2.15, five
+    runs) faster than 1 with this order, 1.0-1.2x without it (benchmarks/bench_die3d.py denseOnly=True).
 
     The physics is unchanged, but the order in which each body's forces are summed is not, hence
     the last bits of every result. By default it therefore reorders only where the order already

@@ -66,7 +66,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()],
                               **({} if integrator else dict(verletDist=0))),
-        # with 2 threads at compaction density 1.8x instead of 1.0-1.4x; one-thread runs untouched
+        # with 2 threads at compaction density 1.4-2.4x (median 2.15) instead of 1.0-1.2x; one-thread runs untouched
         # (cpp/InteractionOrder.hpp)
         InteractionOrder(label="interactionOrder"),
         InteractionLoop(geoms, physs, laws),
