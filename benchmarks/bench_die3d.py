@@ -138,7 +138,7 @@ def dense(steps, functors):
     info = json.loads(meta.read_text())
     from yade.wrapper import InsertionSortCollider, InteractionOrder
     moving = {}
-    for order in ("collider", "morton", "collider", "morton")[:2 * b.repeats]:
+    for order in ("collider", "morton") * b.repeats:
         # each from the same loaded state (same memory layout); the saved engine list predates
         # InteractionOrder: "morton" inserts it after the collider, active whatever the threads
         O.load(str(state))

@@ -70,8 +70,9 @@ def test_area_of_a_square_die_within_a_radius_is_the_disc_minus_its_segments(r):
 
 def test_radial_rings_of_a_gear_die_count_only_its_cross_section():
     """A uniform grid of small spheres filling a 12-tooth gear profile: every ring has the same
-    solid fraction (the grid's) when the ring's area is the die's cross-section within it, while the
-    full annulus would report the teeth ring 30-40 % low; the areas add up to the profile's."""
+    solid fraction (the grid's) when the ring's area is the die's cross-section within it (within
+    5e-3: the grid's cells cut by the rings' edges; observed 1.2e-3), while the full annulus reports
+    the teeth ring at 40 % of it; the areas add up to the profile's."""
     prof = dies.gear_profile(13.0, 16.5, 12)
     g = np.arange(-16.5, 16.5, 0.05) + 0.025
     xy = np.array([(x, y) for x in g for y in g])
@@ -80,9 +81,9 @@ def test_radial_rings_of_a_gear_die_count_only_its_cross_section():
     fraction = 4 / 3 * math.pi * 0.01 ** 3 / 0.05 ** 2  # one sphere per 0.05 x 0.05 cell, per unit height
     r_out = float(np.hypot(prof[:, 0], prof[:, 1]).max())
     edges, per = packing3d.ring_solid_fractions(xy, r, r_out, 5, prof)
-    assert_allclose(per, fraction, rtol=0.02)  # the grid's discreteness at the rings' edges
+    assert_allclose(per, fraction, rtol=5e-3)
     _, annulus = packing3d.ring_solid_fractions(xy, r, r_out, 5)
-    assert annulus[-1] < 0.7 * fraction
+    assert annulus[-1] < 0.5 * fraction
     rings = np.diff([dies.area_within_radius(prof, e) for e in edges])
     assert_allclose(rings.sum(), dies.polygon_area(prof), rtol=1e-12)
 

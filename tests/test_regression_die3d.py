@@ -69,7 +69,9 @@ def test_stored_fills_are_the_rows_fills():
     """Each stored table row keeps the fill it started from: its fill relative density (solid volume
     over the die's cross-section times the fill height, recomputed here) is the row's, and it is
     accepted for the row's parameters (seed_fill checks the fill parameters it records)."""
+    import json
     import math
+    import types
     import numpy as np
     from numpy.testing import assert_allclose
     runs = regression.reference_runs(NAME)
@@ -82,10 +84,10 @@ def test_stored_fills_are_the_rows_fills():
             top = float(z["top"])
         p = runs[desc]
         area = die3d.die_geometry(p)[1]
-        ref = __import__("json").loads((d / "summary.json").read_text())
+        ref = json.loads((d / "summary.json").read_text())
         assert_allclose(solid / (area * top), ref["fill_relative_density"], rtol=1e-9, err_msg=desc)
+        wrong = types.SimpleNamespace(**dict(vars(p), seed=p.seed + 1))
         with pytest.raises(ValueError, match="other fill parameters"):
-            wrong = __import__("types").SimpleNamespace(**dict(vars(p), seed=p.seed + 1))
             die3d.seed_fill(wrong, d / "fill.npz")
 
 

@@ -304,16 +304,16 @@ def _add_particles(centres, radii, kinds, mats):
     return ids
 
 
-def fill_cache_path(p, key=None):
-    """The cached settled fill of ``p`` (out/die_3d/.fill_cache/fill_<key>.npz)."""
-    return output.out_root() / "die_3d" / ".fill_cache" / f"fill_{key or fill_key(p)}.npz"
+def fill_cache_path(key):
+    """The cached settled fill of fill key ``key`` (:func:`fill_key`): out/die_3d/.fill_cache/fill_<key>.npz."""
+    return output.out_root() / "die_3d" / ".fill_cache" / f"fill_{key}.npz"
 
 
 def reference_files(summary):
     """Files a stored table row keeps beside its summary ({name in reference_data: source}): the
     settled fill it started from, so that the row can be re-run from the same packing whatever the
     cache holds (tools/make_reference.py --from-out; tests/test_regression_die3d.py seeds it)."""
-    return {"fill.npz": fill_cache_path(None, summary["fill_key"])}
+    return {"fill.npz": fill_cache_path(summary["fill_key"])}
 
 
 def seed_fill(p, path):
@@ -328,7 +328,7 @@ def seed_fill(p, path):
     if differ or n != p.nParticles:
         raise ValueError(f"seed_fill: {path} was settled with other fill parameters "
                          f"({', '.join(f'{k}={stored.get(k)!r} not {wanted[k]!r}' for k in differ) or f'{n} particles'})")
-    f = fill_cache_path(p)
+    f = fill_cache_path(fill_key(p))
     f.parent.mkdir(parents=True, exist_ok=True)
     tmp = f.with_name(f".{f.name}.tmp-{os.getpid()}.npz")
     shutil.copyfile(path, tmp)
@@ -340,7 +340,7 @@ def fill(p, progress=None):
     """Settled fill: dict(centres, radii, kinds, top, steps, wall_clock_s, cached, unbalanced, profile, area)."""
     _check(p)
     key = fill_key(p)
-    f = fill_cache_path(p, key)
+    f = fill_cache_path(key)
     cache = f.parent
     profile, area, tris, stl = die_geometry(p)
     if p.fillCache and f.is_file():
