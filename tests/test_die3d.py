@@ -133,6 +133,28 @@ def test_fill_is_settled_without_plastic_contacts_and_cached():
     assert 0.40 < D < 0.64
 
 
+def test_fill_key_changes_with_the_contact_law_sources(tmp_path, monkeypatch):
+    """A cached fill is not served to another contact law: the key hashes the law's sources (and
+    only the fill's parameters: a compaction parameter leaves it)."""
+    import shutil
+    from pathlib import Path
+    p = params(nParticles=100, dieRadius=4.0)
+    key = die3d.fill_key(p)
+    assert die3d.fill_key(params(nParticles=100, dieRadius=4.0, punchSpeed=7.0)) == key
+    assert die3d.fill_key(params(nParticles=100, dieRadius=4.0, wallFriction=0.2)) != key
+    cpp = Path(die3d.__file__).resolve().parents[2] / "cpp"
+    fake = tmp_path / "yade_ext" / "scenarios"
+    fake.mkdir(parents=True)
+    (tmp_path / "cpp").mkdir()
+    for name in die3d.LAW_SOURCES:
+        shutil.copyfile(cpp / name, tmp_path / "cpp" / name)
+    monkeypatch.setattr(die3d, "__file__", str(fake / "die3d.py"))
+    assert die3d.fill_key(p) == key  # the same sources elsewhere: the same key
+    with open(tmp_path / "cpp" / die3d.LAW_SOURCES[-1], "a") as f:
+        f.write("// a changed law\n")
+    assert die3d.fill_key(p) != key
+
+
 # --- containment --------------------------------------------------------------------------------
 
 @pytest.mark.full_regression  # 18 s (cylinder) and 30 s (gear): with --full-regression

@@ -13,7 +13,7 @@ hours on this machine) are stored from finished runs of the rows (``bin/yade-bat
 and re-run and compared by ``bash tools/test.sh --table-regression -k table_row``, each from the
 fill it started from (``fill.npz`` beside its summary, seeded into the fill cache: the cylinder rows'
 fill was settled by the contact law before its tangential fix, which no code of today reproduces;
-see die3d.FILL_VERSION). A row without a stored reference is reported as skipped with the command
+see die3d.FILL_VERSION and LAW_SOURCES). A row without a stored reference is reported as skipped with the command
 that stores it.
 
 Tolerances as for the other scenarios: the runs are deterministic on one thread (OMP_NUM_THREADS=1

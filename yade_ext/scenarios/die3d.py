@@ -78,11 +78,14 @@ DENSITY_KEYS = ("0.65", "0.70", "0.75", "0.80", "0.85")
 # collision masks (groupMask): particles meet everything below 16; loading elements meet only their neighbours
 PARTICLE_MASK, UPPER_MASK, LOWER_MASK, DIE_MASK = 15, 2, 4, 8
 FIRST_ELEMENT_BIT = 16
-# Bump when the fill algorithm OR the contact law changes (the fill settles under the law's friction):
-# it invalidates every cached fill. 3: fills cached before the tangential fix of the law (issue 12)
-# were still served under version 2 (the default 3000-particle fill settled to a top of 1.734 mm,
-# the law of today to 1.766 mm); the table rows run on those fills keep them as reference_data.
+# Bump when the fill algorithm changes: it invalidates every cached fill. The contact law's sources
+# are part of the key too (LAW_SOURCES): the fill settles under the law's friction, and under version
+# 2, without them, fills cached before the law's tangential fix (issue 12) were still served (the
+# default 3000-particle fill settled to a top of 1.734 mm, today's law to 1.766 mm); the table rows
+# run on those fills keep them as reference_data.
 FILL_VERSION = 3
+#: the files of the contact law (cpp/), hashed into every fill key
+LAW_SOURCES = ("ElastoPlasticAdhesive.hpp", "ElastoPlasticAdhesive.cpp", "ElastoPlasticAdhesiveFormulas.hpp")
 
 DEFAULTS = dict(
     mode="quasistatic",        # 'quasistatic' or 'impact'
@@ -290,7 +293,18 @@ def fill_key(p):
             raise ValueError(f"dieStl={p.dieStl!r}: no such file")
         d["dieStlHash"] = hashlib.sha256(Path(p.dieStl).read_bytes()).hexdigest()
     d["version"] = FILL_VERSION
+    d["law"] = _law_source_hash()
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _law_source_hash():
+    """sha256 of the contact law's source files (a changed law settles another fill)."""
+    from pathlib import Path
+    cpp = Path(__file__).resolve().parents[2] / "cpp"
+    h = hashlib.sha256()
+    for name in LAW_SOURCES:
+        h.update((cpp / name).read_bytes())
+    return h.hexdigest()
 
 
 def _add_particles(centres, radii, kinds, mats):
