@@ -43,7 +43,8 @@ _SYMBOLS = {
     "gamma": "γ", "delta": "δ", "epsilon": "ε", "theta": "θ", "lambda": "λ", "omega": "ω", "tau": "τ",
     "phi": "φ", "le": "≤", "ge": "≥", "leq": "≤", "geq": "≥", "infty": "∞", "cdot": "·", "int": "∫",
     "approx": "≈", "times": "×", "sum": "Σ", "mp": "∓", "pm": "±", "otimes": "⊗", "partial": "∂",
-    "min": "min", "max": "max", "tan": "tan", "asin": "asin", "exp": "exp", "ln": "ln", "to": "→",
+    "min": '<span class="op">min</span>', "max": '<span class="op">max</span>', "tan": '<span class="op">tan</span>',
+    "asin": '<span class="op">asin</span>', "exp": '<span class="op">exp</span>', "ln": '<span class="op">ln</span>', "to": "→",
     "quad": "\u2003", "left": "", "right": "",
 }
 
@@ -93,9 +94,12 @@ def tex_to_html(s):
             elif name == "hat":
                 a, i = _group(s, i)
                 out.append(tex_to_html(a) + "\u0302")
-            elif name in ("mathrel", "mathrm", "text", "mathbf", "operatorname"):
+            elif name in ("mathrel", "mathbf"):
                 a, i = _group(s, i)
                 out.append(tex_to_html(a))
+            elif name in ("mathrm", "text", "operatorname"):  # upright text
+                a, i = _group(s, i)
+                out.append(f'<span class="op">{html.escape(a)}</span>')
             elif name in (",", ";", " ", "!"):
                 out.append({",": "\u2009", ";": " ", " ": " ", "!": ""}[name])
             else:  # an escaped character ({, }, %, ...) or an unknown command: keep its name
@@ -105,6 +109,9 @@ def tex_to_html(s):
             tag = "sub" if c == "_" else "sup"
             out.append(f"<{tag}>{tex_to_html(a)}</{tag}>")
         elif c in "{} ":  # TeX ignores spaces in math: spacing is \, or \ (above)
+            i += 1
+        elif c.isdigit() or c in "()[]/=+,.;:!|<>-*'":  # upright, as TeX sets them; a true minus sign
+            out.append('<span class="op">' + html.escape({"-": "\u2212"}.get(c, c)) + "</span>")
             i += 1
         else:
             out.append(html.escape(c))
@@ -526,7 +533,7 @@ def docstring_as_text_if_not_rst(app, what, name, obj, options, lines):
     problem = _rst_problem("\n".join(lines))
     if problem:
         PREFORMATTED[name] = problem
-        lines[:] = ["::", ""] + ["    " + l if l.strip() else "" for l in lines] + [""]
+        lines[:] = [".. code-block:: text", ""] + ["    " + l if l.strip() else "" for l in lines] + [""]
 
 
 def _report_preformatted(app, exception):
