@@ -19,6 +19,7 @@ copyright = "the yade_ext contributors; model of M. Shoaib, KTH 2011"
 release = version = __import__("yade_ext").__version__
 
 extensions = ["sphinx.ext.autodoc", "yade_ext_docs"]
+yade_ext_docs_hash = __import__("hashlib").sha256((DOCS / "_ext" / "yade_ext_docs.py").read_bytes()).hexdigest()
 exclude_patterns = ["_build", "figures/**/*.md"]
 templates_path = []
 html_static_path = ["_static"]
