@@ -25,8 +25,8 @@ templates_path = []
 html_static_path = ["_static"]
 html_theme = "alabaster"
 html_theme_options = {
-    "page_width": "1180px",
-    "sidebar_width": "250px",
+    "page_width": "96%",
+    "sidebar_width": "230px",
     "description": "High-velocity compaction of metal powders in YADE (Shoaib, KTH 2011)",
     "fixed_sidebar": False,
     "show_relbars": True,
