@@ -46,3 +46,8 @@ autodoc_preserve_defaults = True
 # Doc strings are written for the console's help() as much as for this site: a nitpicky build would
 # flag every plain-text reference in them.
 nitpicky = False
+# Doc strings refer to sibling modules relatively (:mod:`.analysis` inside the die3d package); when a
+# top-level module has the same last name (yade_ext.analysis) Sphinx warns that the reference is
+# ambiguous. That is a wording matter of the doc strings, not a broken page, so it does not fail
+# the build (every other warning does).
+suppress_warnings = ["ref.python"]
