@@ -417,7 +417,11 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	const Real     FtNorm   = phys->shearForce.norm();
 	const Real     eTangentialBefore = (phys->frictionModel == 0 && ksBefore > 0) ? Real(0.5) * FtNorm * FtNorm / ksBefore : Real(0);
 	Vector3r&      Ft                = geom->rotate(phys->shearForce);
-	if (FtNorm > 0) Ft *= FtNorm / Ft.norm(); // YADE's rotation is linearised: keep |Ft| (a rotation stores no energy)
+	// YADE's rotation is linearised: keep |Ft| (a rotation stores no energy). Each of its two steps adds
+	// a vector orthogonal to Ft, so |Ft| can only grow and the divisor is >= FtNorm > 0; only an
+	// underflow of the squared norm (|Ft| < 1e-154 N) could give 0, and then Ft is left as rotated.
+	const Real FtRotated = Ft.norm();
+	if (FtNorm > 0 && FtRotated > 0) Ft *= FtNorm / FtRotated;
 	const Vector3r FtBefore = Ft;
 
 	if (h < 0 && !keepSeparated) {

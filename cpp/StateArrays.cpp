@@ -57,6 +57,18 @@ Real StateArrays::translationalKinetic(const std::vector<int>& ids)
 	return total;
 }
 
+Real StateArrays::rotationalKinetic(const std::vector<int>& ids)
+{
+	const Scene& scene = *Omega::instance().getScene();
+	Real         total = 0;
+	for (size_t k = 0; k < ids.size(); ++k) {
+		const State&   s     = *bodyOrThrow(scene, ids, k, "rotationalKinetic").state;
+		const Vector3r local = s.ori.conjugate() * s.angVel; // inertia is diagonal in the principal frame
+		total += 0.5 * (s.inertia[0] * local[0] * local[0] + s.inertia[1] * local[1] * local[1] + s.inertia[2] * local[2] * local[2]);
+	}
+	return total;
+}
+
 boost::python::tuple StateArrays::contactStats(const std::vector<int>& ids, const std::vector<Real>& radii)
 {
 	const Scene& scene = *Omega::instance().getScene();

@@ -11,7 +11,13 @@ out/die_3d/.fill_cache/ (reused by every run with the same fill parameters). A l
 checkpoint every checkpointInterval s (30 min) in out/die_3d/.checkpoints/: started again with the
 same parameters after a crash or a reboot, it continues from there (resume=False starts anew);
 `kill -USR1 <pid>` writes one at the next state sample (before a planned shutdown).
+
+A run in which a phase did not finish (maxTime or strokeMaxTime reached first) still writes its
+results, with the quantities of that phase null and a ``*_reason`` beside them in summary.json, and
+exits with status 3 (yade-batch counts the job as failed).
 """
+import sys
+
 # smoke: nParticles=30 dieRadius=3.0 targetDensity=0.55 punchSpeed=5.0 fillCache=False quiet=True
 
 from yade_ext import compare, output, params, plots, plots3d
@@ -38,6 +44,7 @@ compare.update("die_3d", [("final_relative_density", "final relative density", 1
                           ("max_upper_punch_pressure_Pa", "max upper punch pressure [MPa]", 1e-6),
                           ("springback", "springback [%]", 100.0),
                           ("axial_density_std_over_mean", "axial density std/mean", 1.0),
+                          ("ejection_force_N", "ejection force [N]", 1.0),
                           ("wall_clock_s", "wall clock [s]", 1.0)],
                extra_plot=("density_energy_rows.png", plots3d.density_energy))
 if checkpoint is not None:
@@ -48,3 +55,6 @@ print(f"die_3d: {summary['n_particles']} particles, fill {summary['fill_relative
       f"final {summary['final_relative_density']:.4f}; {summary['steps']} steps in {summary['wall_clock_s']:.1f} s "
       f"({summary['steps_per_second']:.0f} steps/s, {summary['us_per_particle_step']:.2f} µs/particle-step, "
       f"{summary['threads']} thread(s)); energy balance {summary['energy_balance_rel_error']:.2e}")
+if not summary["completed"]:
+    print(f"die_3d: NOT COMPLETE: {'; '.join(ph['reason'] for ph in summary['phases'] if not ph['finished'])}", flush=True)
+    sys.exit(3)

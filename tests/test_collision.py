@@ -109,3 +109,44 @@ def test_oblique_frictional_collision_energy_balance(model, adhesion):
     assert err < 1e-4
     assert O.energy["frictionDissipation"] > 1e-3 * ke0
     assert O.bodies[id1].state.angVel.norm() > 0 and O.bodies[id2].state.angVel.norm() > 0
+
+
+def _restitution_from_the_closed_forms(v, pair, m_eff):
+    """The restitution coefficient of the law without adhesion from its closed forms alone
+    (reference_law, not the C++): loading stores 1/2 m v^2 = int_0^h0 F dh, Hertz (2.4) up to h_y
+    and the plastic branch (2.5) beyond, which gives h0 in closed form; the unloading (2.9-2.11)
+    returns int_hres^h0 F_unload dh (quadrature); e = sqrt(returned / stored)."""
+    from scipy.integrate import quad
+    e_in = 0.5 * m_eff * v ** 2
+    hy = pair.hy
+    e_hertz = 8.0 / 15.0 * pair.Estar * math.sqrt(pair.R0) * hy ** 2.5
+    if e_in <= e_hertz:
+        return 1.0
+    h0 = math.sqrt(hy ** 2 + (e_in - e_hertz) / (3.0 * math.pi * pair.c2 * pair.sigmaY * pair.R0))
+    returned, _ = quad(lambda h: ref.unloading(pair, h0, h)[0], ref.residual(pair, h0), h0, limit=200, epsabs=0, epsrel=1e-12)
+    return math.sqrt(returned / e_in)
+
+
+@pytest.mark.parametrize("v_over_vy", [0.98, 1.02, 3.0, 20.0])
+def test_restitution_of_a_normal_collision_is_the_closed_forms(v_over_vy):
+    """Frictionless Al-Al head-on collisions without adhesion below and above the yield velocity v_y
+    (1/2 m_eff v_y^2 = the Hertz energy at h_y): the simulated restitution equals the one computed
+    from the law's closed forms (rtol 2e-3 at dt = 0.05 of eq. 3.3, leapfrog's error ~ (omega dt)^2).
+    Below v_y it is 1; just above, it jumps to about 0.73 (contact-law.md, 'Known property'): the
+    plastic unloading from h0 = h_y keeps a permanent overlap of about 0.5 h_y."""
+    m = AL["density"] * 4 / 3 * math.pi * scenes.R ** 3
+    Estar = 1 / (2 * (1 - AL["poisson"] ** 2) / AL["young"])
+    pair = ref.Pair(R0=scenes.R / 2, Estar=Estar, sigmaY=AL["yieldStress"])
+    e_hertz = 8.0 / 15.0 * Estar * math.sqrt(pair.R0) * pair.hy ** 2.5
+    v_y = math.sqrt(2 * e_hertz / (m / 2))
+    v = v_over_vy * v_y
+    expected = _restitution_from_the_closed_forms(v, pair, m / 2)
+    rec = run_collision(v, adhesion=False, dt_factor=0.05)
+    assert_allclose(rec["v_out"] / v, expected, rtol=2e-3)
+    if v_over_vy < 1:
+        assert expected == 1.0
+    elif v_over_vy < 1.1:
+        assert 0.70 < expected < 0.76  # the jump at yield
+        assert_allclose(ref.residual(pair, pair.hy) / pair.hy, 0.5, atol=0.1)
+    else:
+        assert expected < _restitution_from_the_closed_forms(1.02 * v_y, pair, m / 2)  # harder impacts return less

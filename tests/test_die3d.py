@@ -133,32 +133,60 @@ def test_fill_is_settled_without_plastic_contacts_and_cached():
     assert 0.40 < D < 0.64
 
 
-def test_fill_key_changes_with_the_contact_law_sources(tmp_path, monkeypatch):
-    """A cached fill is not served to another contact law: the key hashes the law's sources (and
-    only the fill's parameters: a compaction parameter leaves it)."""
+def _copy_fill_code(root):
+    """The files the fill key hashes (die3d.FILL_CODE), copied under ``root``; their paths there."""
     import shutil
-    from pathlib import Path
+    from yade_ext import codehash
+    copied = []
+    for pattern in die3d.FILL_CODE:
+        for f in sorted(codehash.ROOT.glob(pattern)):
+            target = root / f.relative_to(codehash.ROOT)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(f, target)
+            copied.append(target)
+    return copied
+
+
+#: a change of code and a change of a comment only, per kind of file the fill key hashes
+CODE_CHANGE = {".py": ("\n_changed = 1\n", "\n# a comment\n"), ".hpp": ("\nint changed_;\n", "\n// a comment\n"),
+               ".cpp": ("\nint changed_;\n", "\n/* a comment */\n"), ".sh": ("\nCHANGED=1\n", "\n# a comment\n"),
+               ".patch": ("\n+changed\n", None)}
+
+
+def test_fill_key_changes_with_the_code_that_settles_the_fill(tmp_path):
+    """A cached fill is served only to the code that settled it: the key hashes the fill's
+    parameters (a compaction parameter leaves it) and the code of every file in die3d.FILL_CODE
+    (fill, die geometry, materials, packing, engines, integration, time step, our C++, YADE's
+    version, options and patches). The same code elsewhere gives the same key; a change to any one
+    of those files' code gives another key; a changed comment does not."""
     p = params(nParticles=100, dieRadius=4.0)
     key = die3d.fill_key(p)
     assert die3d.fill_key(params(nParticles=100, dieRadius=4.0, punchSpeed=7.0)) == key
     assert die3d.fill_key(params(nParticles=100, dieRadius=4.0, wallFriction=0.2)) != key
-    cpp = Path(die3d.__file__).resolve().parents[2] / "cpp"
-    fake = tmp_path / "yade_ext" / "scenarios"
-    fake.mkdir(parents=True)
-    (tmp_path / "cpp").mkdir()
-    for name in die3d.LAW_SOURCES:
-        shutil.copyfile(cpp / name, tmp_path / "cpp" / name)
-    monkeypatch.setattr(die3d, "__file__", str(fake / "die3d.py"))
-    assert die3d.fill_key(p) == key  # the same sources elsewhere: the same key
-    with open(tmp_path / "cpp" / die3d.LAW_SOURCES[-1], "a") as f:
-        f.write("// a changed law\n")
-    assert die3d.fill_key(p) != key
+    files = _copy_fill_code(tmp_path)
+    kinds = {f.suffix for f in files}
+    assert {".py", ".hpp", ".cpp", ".sh", ".patch"} <= kinds
+    assert any(f.name == "ElastoPlasticAdhesive.cpp" for f in files) and any(f.name == "fill.py" for f in files)
+    assert die3d.fill_key(p, root=tmp_path) == key
+    for f in files:
+        original = f.read_text()
+        code, comment = CODE_CHANGE[f.suffix]
+        f.write_text(original + code)
+        assert die3d.fill_key(p, root=tmp_path) != key, f"a code change in {f.relative_to(tmp_path)} kept the key"
+        if comment is not None:
+            f.write_text(original + comment)
+            assert die3d.fill_key(p, root=tmp_path) == key, f"a comment in {f.relative_to(tmp_path)} changed the key"
+        f.write_text(original)
+    files[0].unlink()
+    with pytest.raises(FileNotFoundError, match="no file matches"):
+        die3d.fill_key(p, root=tmp_path)
 
 
 # --- containment --------------------------------------------------------------------------------
 
-@pytest.mark.full_regression  # 18 s (cylinder) and 30 s (gear): with --full-regression
-@pytest.mark.parametrize("kw,density", [(dict(nParticles=100, dieRadius=4.0), 0.60), (SMALL_GEAR, 0.58)], ids=["cylinder", "gear"])
+@pytest.mark.parametrize("kw,density", [(dict(nParticles=100, dieRadius=4.0), 0.60),  # 18 s: in the default run
+                                        pytest.param(SMALL_GEAR, 0.58, marks=pytest.mark.full_regression)],  # 30 s
+                         ids=["cylinder", "gear"])
 def test_no_particle_leaves_the_die(kw, density):
     """Pressed at 2 m/s (cylinder to relative density 0.60, gear to 0.58), every particle stays
     inside the die's profile up to an overlap with the facets of 0.1 R (observed 0.06 R; the gear at
@@ -248,15 +276,16 @@ def test_energy_balance_of_a_frictionless_impact():
     assert summary["energy_balance_rel_error"] < 1e-4
 
 
-@pytest.mark.full_regression
-def test_energy_balance_of_an_impact_with_friction_is_approximate():
-    """With friction the tangential spring's stored energy |Ft|^2/2ks is not the work done on it
-    (its stiffness changes with the contact radius), as in the 2D assemblies: the balance holds to
-    1e-2 while friction dissipates more than 1 % of the input."""
-    p = params(**TINY, mode="impact", compactionEnergy=2.0, restTime=1e-6)
+def test_energy_balance_of_an_impact_with_friction():
+    """With friction (particles and walls, mu = 0.1) and free rotations, 60 particles, one 2 J/g
+    stroke, rest and unloading: the tangential bookkeeping is exact for the leapfrog scheme
+    (contact-law.md, issue 12), so the balance holds within 1e-4 of the input at every sample
+    (observed ~1e-5) while friction dissipates more than 1 % of it."""
+    p = params(nParticles=60, dieRadius=3.0, mode="impact", compactionEnergy=2.0, restTime=1e-6, punchSpeed=5.0)
     h, s, e, summary = die3d.run(p)
+    assert summary["completed"]
     assert summary["energies_final_J"]["frictionDissipation"] > 1e-2 * summary["energy_input_J"]
-    assert summary["energy_balance_rel_error"] < 1e-2
+    assert summary["energy_balance_rel_error"] < 1e-4
 
 
 # --- quasi-static P(D) ----------------------------------------------------------------------------

@@ -1,25 +1,29 @@
 """Regression of the 3D die compaction against reference_data/die_3d.
 
 Fast subset (default run): ``qs_small`` (60 particles in a die of radius 3 R, pressed at 5 m/s to
-relative density 0.62, then unloading: fill, P(D), springback); with ``--full-regression``
-``impact_small`` (the same fill, one 0.5 J/g hammer stroke at 10 m/s to rest, unloading at 5 m/s).
-References: ``bash tools/make_reference.sh die_3d qs_small impact_small``. The fill is part of the
-run (its cache under out/die_3d/.fill_cache is keyed by every parameter it depends on, and a fill
-is deterministic on one thread, so a cached fill is the fill that would be recomputed).
+relative density 0.62, then unloading: P(D), springback, unloading stiffness); with
+``--full-regression`` ``impact_small`` (the same fill, one 0.5 J/g hammer stroke at 10 m/s to rest,
+unloading at 5 m/s). References: ``bash tools/make_reference.sh die_3d qs_small impact_small --bands 5``.
+
+Each small reference keeps the packing it started from (``fill.npz``, seeded into the fill cache
+before the run): the 60-particle gravity collapse is chaotic, and another machine settled another
+packing from the same code (0.4729 against the stored 0.4434; glibc's libm chooses FMA/AVX variants
+of sin, cos, exp and pow by CPU at run time, and YADE's rotation update and our law call them).
+From the stored packing the run is still chaotic (free rotations of a random packing), so the
+reference carries ``bands.json``: for every compared quantity BAND_SAFETY = 3 x the largest deviation
+measured over 5 runs from starting positions perturbed by 1e-12 R (yade_ext.regression). What does
+not depend on the trajectory (particle count, fill density, time step) is compared at 1e-9 on any
+machine; the energy balance must stay below 1e-4.
 
 The eight rows of scripts/tables/die_3d.table (about 3000 particles each, from half an hour to
 hours on this machine) are stored from finished runs of the rows (``bin/yade-batch`` or
 ``bin/yade-sweep``, one thread per row) by ``bash tools/make_reference.sh die_3d --from-out ROW``
 and re-run and compared by ``bash tools/test.sh --table-regression -k table_row``, each from the
-fill it started from (``fill.npz`` beside its summary, seeded into the fill cache: the cylinder rows'
-fill was settled by the contact law before its tangential fix, which no code of today reproduces;
-see die3d.FILL_VERSION and LAW_SOURCES). A row without a stored reference is reported as skipped with the command
-that stores it.
-
-Tolerances as for the other scenarios: the runs are deterministic on one thread (OMP_NUM_THREADS=1
-in tests); scalars within rtol 1e-6, downsampled series within 1e-6 of their range. Random packings
-are chaotic, so another compiler may need new references: regenerate them with the commands above
-and explain why in the commit."""
+fill it started from (``fill.npz`` beside its summary). They were stored before the springback was
+read from the recorder's zero crossing (issue 20): their stored springback is the first 1 µs sample
+with zero force, which overshoots by at most one sample of punch travel, so the new value must lie
+within that sample below it. A row without a stored reference is reported as skipped with the
+command that stores it."""
 import pytest
 
 from yade_ext import regression
@@ -45,12 +49,45 @@ def test_full_set(desc):
 @pytest.mark.table_regression
 @pytest.mark.parametrize("desc", TABLE)
 def test_table_row(desc):
-    if not (regression.REFERENCE_DIR / NAME / desc / "summary.json").exists():
+    import json
+    d = regression.REFERENCE_DIR / NAME / desc
+    if not (d / "summary.json").exists():
         pytest.skip(f"no stored reference for {desc}: run the row, then bash tools/make_reference.sh {NAME} --from-out {desc}")
-    stored_fill = regression.REFERENCE_DIR / NAME / desc / "fill.npz"
-    if stored_fill.exists():  # the packing the row started from (see die3d.FILL_VERSION)
-        die3d.seed_fill(regression.reference_runs(NAME)[desc], stored_fill)
-    regression.run_and_compare(NAME, desc, quiet=True, vtkSnapshots=False)
+    stored = json.loads((d / "summary.json").read_text())
+    old_springback = "unloading_stiffness_N_per_m" not in stored  # stored with the sample-based springback
+    summary, series = regression.run_and_compare(NAME, desc, skip=("springback",) if old_springback else (),
+                                                 quiet=True, vtkSnapshots=False)
+    if old_springback and stored["springback"] is not None:
+        p = regression.reference_runs(NAME)[desc]
+        interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
+        H_min = min(series["z_upper"] - series["z_lower"])
+        one_sample = p.punchSpeed * interval / H_min
+        assert stored["springback"] - one_sample * (1 + 1e-6) <= summary["springback"] <= stored["springback"] * (1 + 1e-6)
+
+
+def test_small_references_keep_their_packing_and_measured_bands():
+    """qs_small and impact_small carry the packing they started from (its fill density is the
+    reference's) and bands for every chaotic quantity they compare, measured over perturbed runs."""
+    import json
+    import math
+    import numpy as np
+    from numpy.testing import assert_allclose
+    cfg = regression.scenarios()[NAME]
+    for desc in FAST + FULL:
+        d = regression.REFERENCE_DIR / NAME / desc
+        bands = regression.load_bands(NAME, desc)
+        assert bands is not None and bands["runs"] >= 2 and bands["perturbation_R"] == die3d.PERTURBATION, desc
+        ref = json.loads((d / "summary.json").read_text())
+        flat = regression._flat(ref)
+        chaotic = [k for k, v in flat.items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+                   and k.split(".")[0] not in cfg["deterministic_keys"] and k != "energy_balance_rel_error"]
+        assert chaotic and set(chaotic) <= set(bands["summary"]), (desc, set(chaotic) - set(bands["summary"]))
+        assert set(bands["series"]) == set(cfg["series_keys"])
+        with np.load(d / "fill.npz") as z:
+            solid = (4 / 3 * math.pi * z["radii"] ** 3).sum()
+            top = float(z["top"])
+        area = die3d.die_geometry(regression.reference_runs(NAME)[desc])[1]
+        assert_allclose(solid / (area * top), ref["fill_relative_density"], rtol=1e-12)
 
 
 def test_a_seeded_fill_is_the_fill_the_row_gets(tmp_path, monkeypatch):

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from yade_ext.scenarios import assembly2d, chain, piston_die
+from yade_ext.scenarios import assembly2d, chain, die3d, piston_die
 
 ROOT = Path(__file__).resolve().parent.parent
-MODULES = {"chain": chain, "piston_die": piston_die, "assembly2d": assembly2d}
+MODULES = {"chain": chain, "piston_die": piston_die, "assembly2d": assembly2d, "die3d": die3d}
 
 BAD = {
     "chain": [
@@ -42,6 +42,23 @@ BAD = {
         ("dt", -1e-9), ("timestepFactor", 0.0), ("sampleInterval", 0.0), ("sampleInterval", 2e-3), ("vtkInterval", -1e-6),
         ("stopCriterion", "never"), ("afterRelease", -1e-6),
     ],
+    "die3d": [
+        ("mode", "fast"), ("die", "hexagon"), ("dieStl", "/nonexistent.stl"), ("dieStl", 3), ("dieMesh", "x"),
+        ("dieRadius", 0.0), ("dieSegments", 2), ("dieSegments", 4.5), ("gearTeeth", 2), ("gearRootRadius", 0.0),
+        ("gearTipRadius", 13.0), ("gearTipRadius", 12.0), ("nParticles", 0), ("radius", -50e-6), ("smallFraction", 1.5),
+        ("smallRadiusMin", 0.0), ("smallRadiusMin", 1.0), ("steelFraction", -0.1), ("seed", -1), ("seed", 1.5),
+        ("friction", 1), ("adhesion", "no"), ("wallFriction", -0.1), ("fillGap", -0.01), ("fillGravity", 0.0),
+        ("fillDamping", 1.0), ("fillTolerance", 0.0), ("fillQuenchChunks", 0), ("fillTimestepFactor", 0.0),
+        ("fillTimestepFactor", 1.5), ("fillMaxSteps", 0), ("fillCache", None), ("timestepFactor", 0.0), ("maxTime", 0.0),
+        ("dt", -1e-9), ("dt", 1.0), ("punchSpeed", 0.0), ("targetDensity", 1.0), ("targetDensity", 0.0),
+        ("targetPressure", -1.0), ("unload", 0), ("eject", "yes"), ("ejectSpeed", 0.0), ("ejectDistance", -1.0),
+        ("compactionEnergy", 0.0), ("impactVelocity", -10.0), ("punchMassRatio", 0.0), ("assists", -1), ("assists", 7),
+        ("assistMassFraction", 0.0), ("contactRadiusRatio", 0.0), ("strokes", 0), ("doubleActing", 1),
+        ("lowerEnergyFraction", 0.0), ("lowerDelay", -1e-6), ("restTime", -1e-6), ("strokeMaxTime", 0.0),
+        ("restEnergyFraction", 1.0), ("restEnergyFraction", 0.0), ("nSlices", 0), ("nRings", 0), ("sampleInterval", 0.0),
+        ("sampleInterval", 1.0), ("stateInterval", -1e-6), ("stateInterval", 1.0), ("vtkSnapshots", "True"),
+        ("progressInterval", -1.0), ("checkpointInterval", -1.0), ("resume", 2), ("quiet", None),
+    ],
 }
 # parameters whose range depends on another parameter's value
 BAD_COMBINED = [
@@ -50,6 +67,10 @@ BAD_COMBINED = [
     ("chain", dict(maxTime=1e-6, sampleInterval=2e-6), "sampleInterval"),
     ("assembly2d", dict(case="random", widthRadii=1.0), "widthRadii"),
     ("piston_die", dict(maxTime=1e-6, sampleInterval=2e-6), "sampleInterval"),
+    ("die3d", dict(gearRootRadius=13.0, gearTipRadius=12.5), "gearTipRadius"),  # a gear's root above its tip
+    ("die3d", dict(eject=True, unload=False), "eject"),  # the compact is pushed out only after unloading
+    ("die3d", dict(doubleActing=True, mode="quasistatic"), "doubleActing"),  # a quasi-static lower punch is fixed
+    ("die3d", dict(maxTime=1e-6, sampleInterval=2e-6), "sampleInterval"),
 ]
 
 

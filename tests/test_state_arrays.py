@@ -84,6 +84,33 @@ def test_translational_kinetic_is_the_body_by_body_sum_and_bad_ids_are_named():
         StateArrays.translationalKinetic(ids[:2] + [-1])
 
 
+def test_rotational_kinetic_is_half_w_I_w_in_the_principal_frame():
+    """The stroke-end test's rotational sum: for spinning spheres 1/2 I |w|^2, and for a body with an
+    anisotropic inertia turned by a quaternion, 1/2 w'.diag(I) w' with w' = R^T w computed here
+    from the rotation matrix (numpy), not from the quaternion arithmetic of the C++."""
+    from yade import O, utils
+    from yade.wrapper import StateArrays
+    from yade import Quaternion, Vector3
+    ids = [O.bodies.append(utils.sphere((3 * i * 1e-4, 0, 0), 1e-4)) for i in range(3)]
+    rng = np.random.default_rng(5)
+    for i in ids:
+        O.bodies[i].state.angVel = tuple(rng.standard_normal(3) * 1e3)
+    expected = sum(0.5 * O.bodies[i].state.inertia[0] * O.bodies[i].state.angVel.squaredNorm() for i in ids)
+    assert_allclose(StateArrays.rotationalKinetic(ids), expected, rtol=1e-13)
+    b = O.bodies[ids[0]]
+    b.state.inertia = (1.0, 2.0, 5.0)
+    b.state.ori = Quaternion(Vector3(1, 2, 3).normalized(), 0.7)
+    b.state.angVel = (0.3, -1.1, 2.0)
+    axis, angle = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0), 0.7
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    Rm = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K  # Rodrigues
+    w_local = Rm.T @ np.array([0.3, -1.1, 2.0])
+    one = 0.5 * np.dot(w_local ** 2, [1.0, 2.0, 5.0])
+    assert_allclose(StateArrays.rotationalKinetic([ids[0]]), one, rtol=1e-12)
+    with pytest.raises(ValueError, match=r"ids\[1\]=-1 is not a body"):
+        StateArrays.rotationalKinetic([ids[0], -1])
+
+
 def test_reported_kinetic_energy_leaves_out_a_kinematic_body():
     """A box moved at an imposed 1 m/s (non-dynamic, 1 kg, like the quasi-static punch) beside a
     free sphere: YADE's tracker counts the box's 1/2 m v^2 = 0.5 J, which no contact ever

@@ -12,13 +12,15 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Tests that run again with 2 threads: every energy balance (collisions with and without friction,
 #: chains, piston-die, 2D assemblies) and the fast regression cases of a chain and of the hex
-#: lattice, compared with the 1-thread references within regression.THREADS_RTOL. Not re-run, for
-#: the default run's time: the prescribed-path audits (two bodies: one thread does all the work),
-#: the 3D die (ThreadBudget gives its 60-100-particle test scenes 1 thread anyway) and random_small:
-#: a small random assembly under friction is chaotic, and the order in which 2 threads sum the
-#: forces on a body (not even repeatable from run to run) moves its outcome beyond any tolerance
-#: that would still test something (3.5 % seen on its near-zero final hammer velocity).
-TWO_THREAD_SELECTION = "(energy_balance and not die3d) or (test_fast_subset and (paperA_default or hex_small))"
+#: lattice, compared with the 1-thread references within regression.THREADS_RTOL, and the small 3D
+#: die (qs_small), compared with its reference's measured bands (the order in which 2 threads sum the
+#: forces is one more last-bit perturbation of a chaotic run). Not re-run, for the default run's
+#: time: the prescribed-path audits (two bodies: one thread does all the work), the 3D energy tests
+#: and random_small: a small random assembly under friction is chaotic, and without measured bands
+#: the order in which 2 threads sum the forces on a body (not even repeatable from run to run) moves
+#: its outcome beyond any fixed tolerance that would still test something (3.5 % seen on its
+#: near-zero final hammer velocity).
+TWO_THREAD_SELECTION = "(energy_balance and not die3d) or (test_fast_subset and (paperA_default or hex_small or qs_small))"
 
 
 def _env(threads, budget_off=False):

@@ -4,6 +4,12 @@
     bash tools/make_reference.sh die_3d qs_cylinder          # only these descriptions
     bash tools/make_reference.sh die_3d --from-out qs_gear   # store the finished run out/die_3d/qs_gear/
 
+``--bands K`` (chaotic references that define ``perturbed_run``, e.g. the 3D die's small cases) also
+runs the reference K times from starting positions perturbed by the scenario's PERTURBATION and
+stores the measured bands (bands.json, yade_ext.regression.measure_bands) against which a run on
+another machine is compared. A reference that keeps the packing it started from (fill.npz) is run
+again from it.
+
 ``--from-out`` stores the results of a run already made by the scenario script for a yade-batch /
 yade-sweep row (hours for the 3D table rows: not run twice) instead of running it again. It is
 refused unless the run's params.json names the same row values as the repository's table for that
@@ -17,8 +23,19 @@ import numpy as np
 
 from yade_ext import output, regression
 
-args = [a for a in sys.argv[1:] if not a.startswith("-")]
-from_out = "--from-out" in sys.argv[1:]
+argv = sys.argv[1:]
+n_bands = 0
+if "--bands" in argv:
+    i = argv.index("--bands")
+    try:
+        n_bands = int(argv[i + 1])
+    except (IndexError, ValueError):
+        raise SystemExit("make_reference: --bands needs a number of perturbed runs, e.g. --bands 5") from None
+    if n_bands < 2:
+        raise SystemExit(f"make_reference: --bands {n_bands}: at least 2 perturbed runs")
+    del argv[i:i + 2]
+args = [a for a in argv if not a.startswith("-")]
+from_out = "--from-out" in argv
 if not args or args[0] not in regression.scenarios():
     raise SystemExit(f"usage: make_reference.sh SCENARIO [DESCRIPTION ...] [--from-out], SCENARIO one of {sorted(regression.scenarios())}")
 name, wanted = args[0], args[1:]
@@ -56,15 +73,34 @@ def stored_run(desc):
 for desc, p in runs.items():
     if wanted and desc not in wanted:
         continue
+    module = cfg["module"]
+    if n_bands and not hasattr(module, "perturbed_run"):
+        raise SystemExit(f"make_reference: {name} has no perturbed_run: its references are not chaotic")
     if from_out:
         summary, series = stored_run(desc)
     else:
-        h, series, energies, summary = cfg["module"].run(p)
+        if hasattr(module, "seed_reference"):  # the packing the stored reference started from
+            module.seed_reference(p, regression.REFERENCE_DIR / name / desc)
+        h, series, energies, summary = module.run(p)
+        perturbed = []
+        for k in range(n_bands):
+            _, s_series, _, s_summary = module.perturbed_run(p, seed=k)
+            perturbed.append((s_summary, s_series))
+            print(f"make_reference: {name}/{desc} perturbed run {k + 1} of {n_bands} done", flush=True)
     d = regression.save(name, desc, summary, series, cfg["summary_keys"], cfg["series_keys"])
-    if from_out and hasattr(cfg["module"], "reference_files"):
+    if hasattr(module, "reference_files"):  # the packing it started from, stored beside it
         import shutil
         for stored_name, source in cfg["module"].reference_files(summary).items():
             if not source.is_file():
                 raise SystemExit(f"make_reference: {source} (the {stored_name} of {desc}) is gone: the row cannot be stored")
             shutil.copyfile(source, d / stored_name)
-    print(f"make_reference: {name}/{desc} -> {d} ({summary['steps']} steps{', from out/' if from_out else ''})")
+    if not from_out and n_bands:
+        floors = module.band_floors(p, summary, series) if hasattr(module, "band_floors") else None
+        bands = regression.measure_bands(summary, series, perturbed, cfg["summary_keys"], cfg["series_keys"], floors)
+        bands["perturbation_R"] = module.PERTURBATION
+        (d / "bands.json").write_text(json.dumps(bands, indent=1, sort_keys=True) + "\n")
+    elif not from_out and (d / "bands.json").exists():
+        (d / "bands.json").unlink()  # bands measured around another reference run
+        print(f"make_reference: {name}/{desc}: its bands.json was removed (regenerate it with --bands K)")
+    print(f"make_reference: {name}/{desc} -> {d} ({summary['steps']} steps{', from out/' if from_out else ''}"
+          f"{f', bands from {n_bands} perturbed runs' if n_bands else ''})")

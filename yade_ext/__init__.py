@@ -3,7 +3,9 @@
 The C++ plugin (``libyade_ext.so``, loaded by YADE from its library directory) provides
 ``ElastoPlasticAdhesiveMat``, ``ElastoPlasticAdhesivePhys``, the two ``Ip2`` functors, the
 ``Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive`` law and the
-``ElastoPlasticAdhesiveFaultCheck`` engine (model of M. Shoaib, KTH 2011, chapters 2-3).
+``ElastoPlasticAdhesiveFaultCheck`` engine (model of M. Shoaib, KTH 2011, chapters 2-3), and the
+engines and readers the scenarios use (``StabilityCheck``, ``KinematicWork``, ``ParticleRecorder``,
+``StateArrays``, ``InteractionOrder``, ``ThreadBudget``, ``StepRunner``).
 
 This package holds the shared Python builders used by the scenario scripts:
 
@@ -16,6 +18,8 @@ This package holds the shared Python builders used by the scenario scripts:
 - :mod:`yade_ext.output`      run directories and atomic result files
 - :mod:`yade_ext.plots`       figures
 - :mod:`yade_ext.sweep`       yade-batch tables on a Dask cluster (bin/yade-sweep)
+- :mod:`yade_ext.paraview`    ParaView files of a run
+- :mod:`yade_ext.codehash`    fingerprints of code (what cached fills are keyed on)
 
 Submodules import ``yade`` lazily, so ``import yade_ext`` is cheap and safe before YADE starts.
 """
@@ -27,7 +31,7 @@ ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "friction
 
 _SUBMODULES = ("analysis", "builders", "compare", "convergence", "studies", "energy", "engines", "loading_path", "materials", "output", "params",
                "plots", "recorders", "regression", "runner", "scenarios", "sweep", "timestep", "packing2d", "plots2d", "dies",
-               "packing3d", "plots3d")
+               "packing3d", "plots3d", "paraview", "codehash", "checkpoint")
 
 
 def __getattr__(name):

@@ -50,8 +50,12 @@ def regular_polygon(radius, n):
         raise ValueError(f"dieRadius: die radius {radius} must be > 0")
     if not (isinstance(n, int) and n >= 3):
         raise ValueError(f"dieSegments={n} must be an integer >= 3")
-    a = 2 * math.pi * np.arange(n) / n
-    return np.column_stack([radius * np.cos(a), radius * np.sin(a)])
+    # math.cos/sin (the C library's), not numpy's: on CPUs with AVX-512 numpy computes float64 sin/cos
+    # with its own SIMD code (SVML), whose last bits can differ from the C library's, and a die moved
+    # by one bit settles another (chaotic) fill. (glibc picks its variant by CPU too, FMA or not: the
+    # stored 3D references therefore keep their fills; tests/test_regression_die3d.py)
+    a = [2 * math.pi * k / n for k in range(n)]
+    return np.array([(radius * math.cos(x), radius * math.sin(x)) for x in a])
 
 
 def square(half_side):

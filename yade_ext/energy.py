@@ -48,13 +48,6 @@ def tracker_total(omega=None):
     return sum(tracker_energies(omega).values())
 
 
-def relative_balance_error(initial, omega=None):
-    """|total - initial| / initial."""
-    if not initial > 0:
-        raise ValueError(f"initial energy {initial} must be > 0")
-    return abs(total(omega) - initial) / initial
-
-
 def _free_mask(blocked, rotational):
     axes = "XYZ" if rotational else "xyz"
     return [0.0 if a in blocked else 1.0 for a in axes]

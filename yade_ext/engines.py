@@ -49,10 +49,12 @@ MIN_BODIES_PER_THREAD = int(_env_min_bodies) if _env_min_bodies is not None else
 
 
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
-                     min_bodies_per_thread=MIN_BODIES_PER_THREAD):
+                     min_bodies_per_thread=MIN_BODIES_PER_THREAD, stability_check=None):
     """Engine list for O.engines. ``extra`` engines run after the contact forces are known and
     before integration (recorders, controllers). ``functors`` overrides (Ig2, Ip2, Law2) lists,
-    e.g. to compare with another law in a benchmark."""
+    e.g. to compare with another law in a benchmark. ``stability_check``: a StabilityCheck engine
+    (cpp/StabilityCheck.hpp) placed between the interaction loop and the fault check, which raises
+    what it finds."""
     from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ElastoPlasticAdhesiveFaultCheck,
                               ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator)
     if not damping >= 0:
@@ -70,6 +72,10 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         # (cpp/InteractionOrder.hpp)
         InteractionOrder(label="interactionOrder"),
         InteractionLoop(geoms, physs, laws),
+    ]
+    if stability_check is not None:
+        engines.append(stability_check)
+    engines += [
         ElastoPlasticAdhesiveFaultCheck(),
     ]
     engines += list(extra)

@@ -59,12 +59,3 @@ def loading_steel(label="loading_steel", friction=False, mu=None, friction_model
     they deform only elastically, no adhesion (w = 0 makes every pair with them non-adhesive).
     Its ``friction_model`` must be that of the particles it touches."""
     return _make(dict(STEEL, yieldStress=LOADING_ELEMENT_YIELD_STRESS), False, friction, label, None, mu, THESIS_C2, friction_model)
-
-
-def by_name(name, **kw):
-    """Preset by name: 'aluminium' (or 'al'), 'steel', 'loading_steel'."""
-    table = {"aluminium": aluminium, "aluminum": aluminium, "al": aluminium, "steel": steel, "loading_steel": loading_steel}
-    try:
-        return table[name.lower()](**kw)
-    except KeyError:
-        raise ValueError(f"unknown material preset {name!r}; known: {sorted(table)}") from None

@@ -46,7 +46,9 @@ def density_energy(path, rows):
         e, d = s.get("cumulative_energy_J_per_g") or [], s.get("stroke_relative_densities") or []
         if not e:
             continue
-        ax.plot([0] + list(e), [s["fill_relative_density"]] + list(d), "o-", label=name)
+        # a stroke that did not finish has no density after it (None): a gap in the line
+        d = [np.nan if x is None else x for x in d]
+        ax.plot([0] + list(e), [s["fill_relative_density"]] + d, "o-", label=name)
     ax.set_xlabel("cumulative compaction energy [J/g]")
     ax.set_ylabel("relative density after the stroke")
     ax.legend(fontsize=8)

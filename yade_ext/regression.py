@@ -2,7 +2,15 @@
 
 A reference is small and stable: selected scalars of summary.json and a downsampled copy of the
 main time series (``N_TIMES`` times x every ``PARTICLE_STRIDE``-th particle). They live in
-``reference_data/<scenario>/<description>/`` and are written only by ``tools/make_reference.sh``."""
+``reference_data/<scenario>/<description>/`` and are written only by ``tools/make_reference.sh``.
+
+Chaotic references (the 3D die: free rotations of a random packing) carry two more files. The
+packing they started from (``fill.npz``, seeded before the run: a gravity collapse is chaotic, and
+another machine's libm moves its last bits), and ``bands.json``: for each compared quantity the
+deviation measured over runs whose starting positions were perturbed (``BAND_SAFETY`` x the largest
+deviation seen), against which a new run is compared instead of 1e-6. The keys that do not depend
+on the trajectory (``deterministic_keys`` of the scenario's REFERENCES: the particle count, the fill
+density, the time step) are compared at 1e-9 on any machine."""
 import json
 from pathlib import Path
 
@@ -30,6 +38,63 @@ def save(scenario, description, summary, series, summary_keys, series_keys):
     (d / "summary.json").write_text(json.dumps({k: summary[k] for k in summary_keys}, indent=1, sort_keys=True) + "\n")
     np.savez_compressed(d / "series.npz", **downsample(series, series_keys))
     return d
+
+
+#: A band is this many times the largest deviation measured over the perturbed runs (a few runs
+#: see less than the whole spread of a chaotic outcome) ...
+BAND_SAFETY = 3.0
+#: ... and never tighter than this relative tolerance.
+BAND_FLOOR_RTOL = 1e-6
+#: Deterministic keys of a chaotic reference: compared at this relative tolerance on any machine.
+DETERMINISTIC_RTOL = 1e-9
+
+
+def load_bands(scenario, description):
+    """The measured bands of a chaotic reference ({'summary': {key: abs band}, 'series': {key: abs
+    band}, ...}), None if it has none."""
+    f = REFERENCE_DIR / scenario / description / "bands.json"
+    return json.loads(f.read_text()) if f.is_file() else None
+
+
+def measure_bands(reference_summary, reference_series, runs, summary_keys, series_keys, floors=None):
+    """Bands from perturbed ``runs`` [(summary, series)] around the reference: for each scalar (a
+    dict's entries by dotted name) and each downsampled series (interpolated on the reference's
+    times), BAND_SAFETY x the largest absolute deviation, with the deviations themselves; never
+    below ``floors`` ({key: resolution}: a quantity read at sample times moves by whole samples,
+    which a few perturbed runs may not show)."""
+    floors = floors or {}
+    ref_flat = _flat({k: reference_summary[k] for k in summary_keys})
+    out = {"summary": {}, "series": {}, "largest_deviation": {}, "runs": len(runs), "safety": BAND_SAFETY,
+           "floors": dict(floors)}
+    for k, v in ref_flat.items():
+        if v is None or isinstance(v, (bool, str)):
+            continue
+        dev = max(abs(float(_flat({kk: s[kk] for kk in summary_keys}).get(k) or 0.0) - float(v)) for s, _ in runs)
+        out["largest_deviation"][k] = dev
+        out["summary"][k] = max(BAND_SAFETY * dev, floors.get(k, 0.0))
+    ref_t = np.asarray(downsample(reference_series, series_keys)["t"])
+    ref = downsample(reference_series, series_keys)
+    for k in series_keys:
+        devs = [float(np.max(np.abs(_on_times(series, k, ref_t) - ref[k]))) for _, series in runs]
+        out["largest_deviation"]["series." + k] = max(devs)
+        out["series"][k] = BAND_SAFETY * max(devs)
+    return out
+
+
+def _on_times(series, key, times):
+    """A full-resolution series interpolated on ``times`` (a chaotic run's samples do not fall on
+    the reference's: its phases end a few samples earlier or later)."""
+    return np.interp(times, np.asarray(series["t"]), np.asarray(series[key]))
+
+
+def _flat(d):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update({f"{k}.{kk}": vv for kk, vv in _flat(v).items()})
+        else:
+            out[k] = v
+    return out
 
 
 def load(scenario, description):
@@ -88,11 +153,12 @@ THREADS_RTOL = 5e-3
 THREADS_SERIES_RTOL = 1e-2
 
 
-def compare_run(name, desc, summary, series, rtol=None):
+def compare_run(name, desc, summary, series, rtol=None, skip=()):
     """Compare a new run with its reference; raises AssertionError naming the first differing item.
     Scalars within rtol; downsampled series within rtol of their range; the energy balance error
     only has to stay below 1e-4 (it is a round-off-level number). Default rtol: RTOL with one
-    OpenMP thread, THREADS_RTOL with more."""
+    OpenMP thread, THREADS_RTOL with more. Keys in ``skip`` are left to the caller (a quantity
+    whose definition changed since the reference was stored, compared there in its own way)."""
     from numpy.testing import assert_allclose
     series_rtol = rtol
     if rtol is None:
@@ -100,18 +166,12 @@ def compare_run(name, desc, summary, series, rtol=None):
         rtol, series_rtol = (RTOL, RTOL) if O.numThreads == 1 else (THREADS_RTOL, THREADS_SERIES_RTOL)
     cfg = scenarios()[name]
     ref_summary, ref_series = load(name, desc)
-
-    def flat(d):
-        out = {}
-        for k, v in d.items():
-            if isinstance(v, dict):
-                out.update({f"{k}.{kk}": vv for kk, vv in flat(v).items()})
-            else:
-                out[k] = v
-        return out
-
-    new_summary = flat(summary)
-    for k, v in flat(ref_summary).items():
+    ref_summary = {k: v for k, v in ref_summary.items() if k not in skip}
+    bands = load_bands(name, desc)
+    if bands is not None:
+        return _compare_with_bands(cfg, desc, summary, series, ref_summary, ref_series, bands)
+    new_summary = _flat(summary)
+    for k, v in _flat(ref_summary).items():
         summary_v = new_summary.get(k)
         if v is None:
             assert summary_v is None, f"{desc}: {k} is {summary_v}, reference None"
@@ -126,13 +186,44 @@ def compare_run(name, desc, summary, series, rtol=None):
         assert_allclose(new[k], v, rtol=0, atol=series_rtol * scale, err_msg=f"{desc}: series {k}")
 
 
-def run_and_compare(name, desc, **overrides):
+def _compare_with_bands(cfg, desc, summary, series, ref_summary, ref_series, bands):
+    """A chaotic reference: deterministic keys at DETERMINISTIC_RTOL, the rest within their bands
+    (and BAND_FLOOR_RTOL), series interpolated on the reference's times within theirs; a quantity
+    None in the reference (a density not reached) must be None or lie outside what was reached."""
+    from numpy.testing import assert_allclose
+    deterministic = set(cfg.get("deterministic_keys", ()))
+    new_summary = _flat(summary)
+    for k, v in _flat(ref_summary).items():
+        got = new_summary.get(k)
+        if v is None or isinstance(v, (bool, str)):
+            assert got == v, f"{desc}: {k} is {got!r}, reference {v!r}"
+        elif k.split(".")[0] in deterministic:
+            assert_allclose(got, v, rtol=DETERMINISTIC_RTOL, err_msg=f"{desc}: {k} (deterministic)")
+        else:
+            assert got is not None, f"{desc}: {k} missing"
+            band = max(bands["summary"].get(k, 0.0), BAND_FLOOR_RTOL * abs(v))
+            assert abs(got - v) <= band, (f"{desc}: {k} = {got!r}, reference {v!r}: outside its measured band ±{band:.3g} "
+                                          f"({bands['runs']} perturbed runs, largest deviation {bands['largest_deviation'].get(k)})")
+    for k, v in ref_series.items():
+        if k == "t":
+            continue
+        band = max(bands["series"].get(k, 0.0), BAND_FLOOR_RTOL * (np.max(np.abs(v)) or 1.0))
+        dev = float(np.max(np.abs(_on_times(series, k, ref_series["t"]) - v)))
+        assert dev <= band, f"{desc}: series {k} deviates by {dev:.3g}, outside its measured band ±{band:.3g}"
+
+
+def run_and_compare(name, desc, skip=(), **overrides):
     """Run reference ``desc`` of scenario ``name`` again (with parameter ``overrides`` that do not
-    change the physics, e.g. output switches) and compare it with its stored reference."""
+    change the physics, e.g. output switches) and compare it with its stored reference (but for the
+    keys in ``skip``); returns the new run's (summary, series)."""
     p = reference_runs(name)[desc]
     for k, v in overrides.items():
         if not hasattr(p, k):
             raise ValueError(f"run_and_compare: unknown parameter {k!r} of {name}")
         setattr(p, k, v)
-    h, series, energies, summary = scenarios()[name]["module"].run(p)
-    compare_run(name, desc, summary, series)
+    module = scenarios()[name]["module"]
+    if hasattr(module, "seed_reference"):  # e.g. the packing the reference started from
+        module.seed_reference(p, REFERENCE_DIR / name / desc)
+    h, series, energies, summary = module.run(p)
+    compare_run(name, desc, summary, series, skip=skip)
+    return summary, series

@@ -45,7 +45,7 @@ once the assembly is dense), P1 the first time u falls halfway from u(P0) to u(P
 
 import numpy as np
 
-from .. import analysis, builders, energy, engines, materials, packing2d, params, recorders, runner, timestep
+from .. import analysis, builders, energy, engines, materials, packing2d, paraview, params, recorders, runner, timestep
 
 CASES = ("hex", "random", "nonhomog")
 STOP_CRITERIA = ("release", "time")
@@ -206,31 +206,32 @@ class VTKSnapshots:
     same steps), plus the hammer's face height in the file comment."""
 
     def __init__(self, directory, ids, hammer, half_thickness, interval):
-        from yade.export import VTKExporter
         from yade.wrapper import PyRunner
         import __main__
-        directory.mkdir(parents=True, exist_ok=True)
         self.ids, self.hammer, self.half = list(ids), hammer, half_thickness
-        self.exporter = VTKExporter(str(directory / "assembly2d"))
-        self.exporter.deformation = {}
+        self.writer = paraview.ParaViewWriter(directory, "assembly2d")
+        self.writer.exporter.deformation = {}
         self.recorder = recorders.ParticleSeries(self.ids, interval, label="vtkRecorder")
-        self.files, self.times = [], []
+        self.times = []
         __main__._assembly2d_vtk = self.snapshot  # PyRunner commands run in __main__
         self.runner = PyRunner(command="_assembly2d_vtk()", virtPeriod=interval, initRun=True, label="vtkRunner")
         self.engines = [self.recorder.engine, self.runner]
+
+    @property
+    def files(self):
+        return self.writer.files
 
     def snapshot(self):
         from yade import O
         rec = self.recorder.engine
         n = rec.nSamples()
         raw = np.frombuffer(rec.rawBytes(), dtype=np.float64).reshape(n, len(self.ids), len(recorders.FIELDS))
-        self.exporter.deformation = dict(zip(self.ids, raw[-1, :, recorders.FIELDS.index("deformation")].tolist()))
+        self.writer.exporter.deformation = dict(zip(self.ids, raw[-1, :, recorders.FIELDS.index("deformation")].tolist()))
         face = O.bodies[self.hammer].state.pos[1] - self.half
-        self.exporter.exportSpheres(ids=self.ids, what=dict(velocity="b.state.vel", netForce="O.forces.f(b.id)",
-                                                            deformation="self.deformation[b.id]"),
-                                    comment=f"yade_ext assembly_2d t={O.time:.6e} s hammer_face_y={face:.6e} m")
+        self.writer.spheres(self.ids, what=dict(velocity="b.state.vel", netForce="O.forces.f(b.id)",
+                                                deformation="self.deformation[b.id]"),
+                            comment=f"yade_ext assembly_2d t={O.time:.6e} s hammer_face_y={face:.6e} m")
         self.times.append(O.time)
-        self.files.append(self.exporter.baseName + "-spheres-%08d.vtk" % (self.exporter.spheresSnapCount - 1))
 
 
 def _hammer_released(hammer):

@@ -1,0 +1,88 @@
+"""What a 3D die run's series mean, in pure numpy (tested on synthetic series without YADE): the
+loading curve and P(D), the springback and unloading stiffness from the press curve, the ejection
+force, the inertia number."""
+import numpy as np
+
+#: fraction of the force at the top of the unloading over which the unloading stiffness is fitted:
+#: the upper half of the unloading curve, as an indentation test reads its contact stiffness from
+#: the top of its unloading curve (Oliver & Pharr, J. Mater. Res. 7, 1992)
+UNLOADING_FIT_FRACTION = 0.5
+
+
+def at_density(D, values, key):
+    """``values`` interpolated at relative density ``float(key)`` on the (increasing) loading curve
+    ``D``, None outside it."""
+    d = float(key)
+    if len(D) < 2 or D.max() < d or D.min() > d:
+        return None
+    return float(np.interp(d, D, values))
+
+
+def loading_curve(D, loading):
+    """Indices of the samples where the density reaches a new maximum while ``loading`` (bool per
+    sample): the loading curve P(D) is read on them (increasing D)."""
+    run_max, sel = -np.inf, []
+    for i in range(len(D)):
+        if loading[i] and D[i] > run_max:
+            sel.append(i)
+            run_max = D[i]
+    return np.array(sel, dtype=int)
+
+
+def inertia_number(punch_speed, gap, diameter, density, pressure):
+    """I = (punch speed / gap) d sqrt(rho / P): strain rate x particle size x sqrt(density /
+    pressure) (GDR MiDi 2004); quasi-static below 1e-3."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (punch_speed / gap) * diameter * np.sqrt(density / np.maximum(pressure, 1e-30))
+
+
+def unloading_crossing(t, gap, force, t_start):
+    """The press curve's unloading: (gap at which the upper punch force reaches zero, by linear
+    interpolation between the recorder samples around the first sample with force <= 0 after
+    ``t_start``; or None if the force never reaches zero) and the unloading stiffness -dF/dH [N/m]
+    (least squares over the samples from the top of the unloading down to
+    ``UNLOADING_FIT_FRACTION`` of its force; None with fewer than two such samples).
+
+    ``t``, ``gap``, ``force``: the recorder's series (time, gap between the punch faces, force of the
+    compact on the upper punch)."""
+    t, gap, force = (np.asarray(a, dtype=float) for a in (t, gap, force))
+    after = np.nonzero(t >= t_start)[0]
+    if len(after) == 0:
+        return None, None
+    i0 = after[0]
+    zero = np.nonzero(force[i0:] <= 0.0)[0]
+    H0 = None
+    if len(zero):
+        j = i0 + zero[0]
+        if j == i0:
+            H0 = float(gap[j])
+        else:
+            f1, f2 = force[j - 1], force[j]
+            H0 = float(gap[j - 1] + (gap[j] - gap[j - 1]) * f1 / (f1 - f2))
+    end = i0 + zero[0] if len(zero) else len(t)
+    F_top = force[i0]
+    top = np.arange(i0, end)
+    top = top[force[top] >= UNLOADING_FIT_FRACTION * F_top]
+    stiffness = None
+    if F_top > 0 and len(top) >= 2 and np.ptp(gap[top]) > 0:
+        slope = np.polyfit(gap[top], force[top], 1)[0]
+        stiffness = float(-slope)
+    return H0, stiffness
+
+
+def springback(H_min, H_unloaded):
+    """Relative height recovery (H_unloaded - H_min) / H_min, None without an unloaded height."""
+    if H_unloaded is None:
+        return None
+    return (H_unloaded - H_min) / H_min
+
+
+def ejection_force(force):
+    """The ejection force: the peak force on the pushing (lower) punch during the ejection [N]."""
+    force = np.asarray(force, dtype=float)
+    return float(force.max()) if len(force) else None
+
+
+def relative_error_series(errors, scale):
+    """|balance error| / scale per sample (the scale: initial energy + input + largest |work|)."""
+    return np.abs(np.asarray(errors, dtype=float)) / max(scale, 1e-300)

@@ -1,0 +1,200 @@
+"""The fill: a loose lattice collapsed under artificial gravity in the die, settled and cached
+under a key of everything that decides it; stored fills can be seeded into the cache."""
+import hashlib
+import json
+import math
+import os
+import time
+
+import numpy as np
+
+from ... import builders, codehash, dies, engines, materials, output, packing3d, runner, timestep
+from .geometry import LOWER_MASK, PARTICLE_MASK, add_die, die_geometry
+from .parameters import check
+
+#: The code that decides a settled fill besides its parameters (yade_ext.codehash, relative to the
+#: repository): the fill and die geometry, the materials, packing, engines, integration and time
+#: step, our C++ (the contact law, the engines), and YADE's version, build options and patches. A
+#: change of any of them (not of a comment) gives another fill key. Until key version 3 only the
+#: law's sources were hashed, with a manual version number: fills cached before the law's
+#: tangential fix (issue 12) were served until the number was bumped; the table rows keep the fills
+#: they ran on as reference_data.
+FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geometry.py", "yade_ext/materials.py",
+             "yade_ext/packing3d.py", "yade_ext/dies.py", "yade_ext/engines.py", "yade_ext/runner.py", "yade_ext/builders.py",
+             "yade_ext/timestep.py", "cpp/*.hpp", "cpp/*.cpp", "tools/yade-config.sh", "tools/yade-patches/*.patch")
+
+
+def _particle_materials(p, elastic=False):
+    kw = dict(adhesion=p.adhesion and not elastic, friction=p.friction)
+    extra = dict(yieldStress=materials.LOADING_ELEMENT_YIELD_STRESS) if elastic else {}
+    return {"aluminium": materials.aluminium(label="aluminium" + ("_fill" if elastic else ""), **kw, **extra),
+            "steel": materials.steel(label="steel" + ("_fill" if elastic else ""), **kw, **extra)}
+
+
+def _time_step(radii, kinds, ft):
+    """eq. (3.3) over the (radius, material) kinds present, with the REAL materials' yield stress: the
+    fill runs with elastic copies of the materials (so timestep.critical_time_step of its scene would
+    see their 1e12 Pa yield stress)."""
+    import itertools
+    props = {"aluminium": materials.ALUMINIUM, "steel": materials.STEEL}
+    masses = [builders.sphere_mass(r, props[k]["density"]) for r, k in zip(radii, kinds)]
+    kset = sorted({(float(r), props[k]["yieldStress"]) for r, k in zip(radii, kinds)})
+    pairs = [(min(s1, s2), r1 * r2 / (r1 + r2), materials.THESIS_C2)
+             for (r1, s1), (r2, s2) in itertools.combinations_with_replacement(kset, 2)]
+    return timestep.critical_time_step_from(masses, pairs, ft)
+
+
+
+FILL_KEYS = ("die", "dieStl", "dieMesh", "dieRadius", "dieSegments", "gearTeeth", "gearRootRadius", "gearTipRadius", "nParticles",
+             "radius", "smallFraction", "smallRadiusMin", "steelFraction", "seed", "friction", "wallFriction", "fillGap",
+             "fillGravity", "fillDamping", "fillTolerance", "fillQuenchChunks", "fillTimestepFactor", "fillMaxSteps")
+
+
+def fill_key(p, root=None):
+    """The cache key of the fill of ``p``: its fill parameters (FILL_KEYS), an STL die's content, and
+    the code that settles it (FILL_CODE under ``root``, the repository by default)."""
+    d = {k: getattr(p, k) for k in FILL_KEYS}
+    if p.dieStl:
+        from pathlib import Path
+        if not Path(p.dieStl).is_file():
+            raise ValueError(f"dieStl={p.dieStl!r}: no such file")
+        d["dieStlHash"] = hashlib.sha256(Path(p.dieStl).read_bytes()).hexdigest()
+    d["code"] = codehash.fingerprint(FILL_CODE, **({} if root is None else dict(root=root)))
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _add_particles(centres, radii, kinds, mats):
+    """The particles as spheres of their materials (``mats[kind]``), in the particles' collision group."""
+    from yade import O, utils
+    ids = []
+    for c, r, k in zip(centres, radii, kinds):
+        b = utils.sphere(tuple(float(x) for x in c), float(r), material=mats[k])
+        b.groupMask = PARTICLE_MASK
+        ids.append(O.bodies.append(b))
+    return ids
+
+
+def fill_cache_path(key):
+    """The cached settled fill of fill key ``key`` (:func:`fill_key`): out/die_3d/.fill_cache/fill_<key>.npz."""
+    return output.out_root() / "die_3d" / ".fill_cache" / f"fill_{key}.npz"
+
+
+def reference_files(summary):
+    """Files a stored table row keeps beside its summary ({name in reference_data: source}): the
+    settled fill it started from, so that the row can be re-run from the same packing whatever the
+    cache holds (tools/make_reference.py --from-out; tests/test_regression_die3d.py seeds it)."""
+    return {"fill.npz": fill_cache_path(summary["fill_key"])}
+
+
+def seed_fill(p, path):
+    """Put the stored fill ``path`` into the cache as the fill of ``p``, after checking that it was
+    settled with ``p``'s fill parameters (the ones it records); returns the cache path."""
+    import shutil
+    with np.load(path) as z:
+        stored = json.loads(str(z["params"]))
+        n = len(z["radii"])
+    wanted = json.loads(json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
+    differ = sorted(k for k in FILL_KEYS if stored.get(k) != wanted[k])
+    if differ or n != p.nParticles:
+        raise ValueError(f"seed_fill: {path} was settled with other fill parameters "
+                         f"({', '.join(f'{k}={stored.get(k)!r} not {wanted[k]!r}' for k in differ) or f'{n} particles'})")
+    f = fill_cache_path(fill_key(p))
+    f.parent.mkdir(parents=True, exist_ok=True)
+    tmp = f.with_name(f".{f.name}.tmp-{os.getpid()}.npz")
+    shutil.copyfile(path, tmp)
+    tmp.replace(f)
+    return f
+
+
+def fill(p, progress=None):
+    """Settled fill: dict(centres, radii, kinds, top, steps, wall_clock_s, cached, unbalanced, profile, area)."""
+    check(p)
+    key = fill_key(p)
+    f = fill_cache_path(key)
+    cache = f.parent
+    profile, area, tris, stl = die_geometry(p)
+    if p.fillCache and f.is_file():
+        with np.load(f) as z:
+            return dict(centres=z["centres"], radii=z["radii"], kinds=[str(k) for k in z["kinds"]], top=float(z["top"]),
+                        steps=int(z["steps"]), wall_clock_s=float(z["wall_clock_s"]), unbalanced=float(z["unbalanced"]),
+                        cached=True, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key)
+    from yade import O, utils
+    R = p.radius
+    radii, kinds = packing3d.particle_sizes_and_kinds(p.nParticles, R, p.smallFraction, p.smallRadiusMin, p.steelFraction, p.seed)
+    centres, top = packing3d.loose_lattice(radii, profile, 0.0, p.fillGap, p.seed)
+    O.reset()
+    mats = _particle_materials(p, elastic=True)
+    wall = materials.loading_steel(label="die_fill", friction=p.wallFriction > 0, mu=p.wallFriction)
+    for m in list(mats.values()) + [wall]:
+        O.materials.append(m)
+    add_die(profile, -2 * R, top + 2 * R, wall, tris, p.dieMesh)
+    ext = float(np.abs(profile).max()) + 2 * R
+    floor = utils.box((0, 0, -R), (ext, ext, R), material=wall, fixed=True)
+    floor.groupMask = LOWER_MASK
+    O.bodies.append(floor)
+    ids = _add_particles(centres, radii, kinds, mats)
+    O.engines = engines.standard_engines(gravity=(0, 0, -p.fillGravity), damping=p.fillDamping)
+    O.dt = _time_step(radii, kinds, p.fillTimestepFactor)
+    t0 = time.perf_counter()
+    chunk = 500
+    unb, vmax = float("inf"), float("inf")
+    # 1. collapse under gravity: at least the damped free-fall time over the lattice height, then until
+    # the forces are balanced
+    t_fall = math.sqrt(2 * top / (p.fillGravity * (1 - p.fillDamping)))
+    while O.iter < p.fillMaxSteps:
+        runner.run_steps(chunk)
+        if O.time < t_fall:
+            continue
+        unb = utils.unbalancedForce()
+        # particles still falling have no contact force, so the unbalanced force alone ends the collapse
+        # too early (a loose top): the mean speed must also be small against the free-fall speed over R
+        v_mean = sum(O.bodies[i].state.vel.norm() for i in ids) / len(ids)
+        v_tol = 0.01 * math.sqrt(p.fillGravity * R)
+        if progress:
+            progress("filling (collapse)", f"unbalanced force {unb:.3f} / {p.fillTolerance}, mean speed {v_mean:.2e} / "
+                     f"{v_tol:.2e} m/s", O.iter, p.fillMaxSteps)
+        if unb < p.fillTolerance and v_mean < v_tol:
+            break
+    collapse_steps = O.iter
+    vmax = max(O.bodies[i].state.vel.norm() for i in ids)
+    newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
+    newton.damping = max(p.fillDamping, 0.8)
+
+    def quench(chunks):
+        # static relaxation: velocities zeroed after every chunk (rattlers and particles still in flight
+        # end at rest; under gravity they sink onto the packing)
+        for _ in range(chunks):
+            for i in ids:
+                O.bodies[i].state.vel = (0, 0, 0)
+                O.bodies[i].state.angVel = (0, 0, 0)
+            runner.run_steps(chunk)
+        for i in ids:
+            O.bodies[i].state.vel = (0, 0, 0)
+            O.bodies[i].state.angVel = (0, 0, 0)
+    # 2. still under gravity, then 3. gravity off: the elastic overlaps of the gravity load relax,
+    # leaving a packing at rest with (nearly) unloaded contacts
+    quench(p.fillQuenchChunks)
+    newton.gravity = (0, 0, 0)
+    quench(p.fillQuenchChunks)
+    centres = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+    top = float((centres[:, 2] + radii).max())
+    wall_clock = time.perf_counter() - t0
+    steps = O.iter
+    cache.mkdir(parents=True, exist_ok=True)
+    tmp = cache / f".fill_{key}.tmp-{os.getpid()}.npz"  # parallel runs never share a temporary file
+    np.savez(tmp, centres=centres, radii=radii, kinds=np.array(kinds), top=top, steps=steps, wall_clock_s=wall_clock,
+             unbalanced=unb, collapse_steps=collapse_steps, max_speed_after_collapse=vmax, params=json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
+    tmp.replace(f)
+    return dict(centres=centres, radii=radii, kinds=kinds, top=top, steps=steps, wall_clock_s=wall_clock, unbalanced=unb,
+                cached=False, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key)
+
+
+def fill_from_positions(centres, radii, kinds, profile, area=None, stl_triangles=None):
+    """A fill result from given positions (tests, prepared packings): the top is the highest
+    particle top, the lower punch face is z = 0."""
+    centres, radii = np.asarray(centres, dtype=float), np.asarray(radii, dtype=float)
+    return dict(centres=centres, radii=radii, kinds=list(kinds), top=float((centres[:, 2] + radii).max()), steps=0,
+                wall_clock_s=0.0, unbalanced=0.0, cached=False, profile=np.asarray(profile, dtype=float),
+                area=dies.polygon_area(profile) if area is None else area, stl_triangles=stl_triangles, stl_path=None,
+                key="given")
+

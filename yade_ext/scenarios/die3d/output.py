@@ -1,0 +1,178 @@
+"""A 3D die run's outputs: the summary and series of a finished run, and its ParaView files."""
+import numpy as np
+
+from ... import energy, materials, packing3d, paraview
+from . import analysis
+from .parameters import DEFAULTS, DENSITY_KEYS
+
+
+def summarise(p, h, c, info):
+    """(series, energies, summary) of a finished run: the samples of ``c`` (:class:`.sampling.Compaction`)
+    and the recorder's series, read as :mod:`.analysis` defines them."""
+    from yade import O
+    from yade.wrapper import StateArrays
+    rows = c.rows
+    t = np.array([r["t"] for r in rows])
+    D = np.array([r["density"] for r in rows])
+    F_up = np.array([r["upper_force"] for r in rows])
+    F_low = np.array([r["lower_force"] for r in rows])
+    F_die = np.array([r["die_force"] for r in rows])
+    ov = np.array([r["max_overlap"] for r in rows])
+    Z = np.array([r["coordination"] for r in rows])
+    phase = np.array([r["phase"] for r in rows])
+    A = h["area"]
+    P = F_up / A
+    loading = np.array([ph == "loading" or ph.startswith("stroke") for ph in phase])
+    sel = analysis.loading_curve(D, loading)
+    Ds = D[sel] if len(sel) else np.array([])
+    gap = np.array([r["z_upper"] - r["z_lower"] for r in rows])
+    inertia = None
+    if p.mode == "quasistatic" and len(sel):
+        I = analysis.inertia_number(p.punchSpeed, gap[sel], 2 * p.radius, materials.ALUMINIUM["density"], P[sel])
+        inertia = {k: analysis.at_density(Ds, I, k) for k in DENSITY_KEYS}
+    at = lambda vals: {k: (analysis.at_density(Ds, vals[sel], k) if len(sel) else None) for k in DENSITY_KEYS}  # noqa: E731
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(F_up > 0, F_low / np.where(F_up > 0, F_up, 1), 0.0)
+    # the final compact: the last sample before an ejection (the upper punch is moved away for it, so
+    # the gap between the punch faces no longer bounds the compact)
+    i_final = max(i for i, r in enumerate(rows) if r["phase"] != "ejection")
+    final = rows[i_final]
+    slices = np.array([r["slice_density"] for r in rows])
+    stress = np.array([r["slice_stress"] for r in rows])
+    final_slices = slices[i_final]
+    e_scale = max(c.e0 + c.e_in + max(abs(r["work"]) for r in rows), 1e-300)
+    err = np.array([abs(r["energy_error"]) for r in rows]) / e_scale
+    # the last sample of every rest phase (compact at rest under held punches)
+    rest_ends = [i for i in range(len(rows)) if rows[i]["phase"].startswith("rest")
+                 and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]
+    # radial rings at the end, up to the largest profile radius; each ring's area is the die's
+    # cross-section within it (in a gear die the outer ring holds the teeth and the steel between them)
+    pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
+    r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
+    ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"])
+    ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
+    # the recorder's punch, hammer and die-wall force histories (sampleInterval)
+    s = h["series"].arrays()
+    rec = _recorded(h, s)
+    phases = c.vars.get("phases", [])
+    unfinished = {ph["name"]: ph["reason"] for ph in phases if not ph["finished"]}
+    press = _press_curve(p, h, c, info, rec, unfinished)
+    strokes = c.stroke_ends
+    stroke_densities = [s_["relative_density"] if s_.get("finished", True) else None for s_ in strokes]
+    stroke_reasons = [ph["reason"] for ph in phases if not ph["finished"] and ph["name"].startswith(("stroke", "rest"))]
+    fr = h["fill"]
+    summary = dict(
+        mode=p.mode, die=("stl:" + str(p.dieStl)) if p.dieStl else p.die, die_stl=fr["stl_path"], die_area_m2=A,
+        n_particles=len(h["ids"]), powder_mass_kg=h["powder_mass"], solid_volume_m3=h["solid_volume"],
+        fill_relative_density=h["solid_volume"] / (A * h["fill_top"]), fill_height_m=h["fill_top"], fill_steps=fr["steps"],
+        fill_wall_clock_s=fr["wall_clock_s"], fill_cached=fr["cached"], fill_key=fr["key"],
+        final_relative_density=float(final["density"]), max_relative_density=float(D.max()),
+        target_reached=info["reached"],
+        pressure_at_density_Pa=at(P), bottom_top_force_ratio_at_density=at(ratio),
+        max_overlap_over_radius_at_density=at(ov), coordination_at_density=at(Z), inertia_number_at_density=inertia,
+        max_upper_punch_pressure_Pa=float(P.max()), max_lower_punch_pressure_Pa=float((F_low / A).max()),
+        **press,
+        stroke_relative_densities=stroke_densities,
+        stroke_relative_densities_reason="; ".join(stroke_reasons) or None,
+        cumulative_energy_J_per_g=[s["cumulative_energy_J_per_g"] for s in strokes],
+        axial_density_std_over_mean=float(np.std(final_slices) / np.mean(final_slices)),
+        final_slice_relative_density=final_slices.tolist(), final_ring_relative_density=ring_density.tolist(),
+        ring_edges_m=ring_edges.tolist(),
+        energy_balance_rel_error=float(err.max()), energy_balance_end_rel_error=float(err[-1]),
+        energy_balance_at_rest_rel_error=(float(max(err[i] for i in rest_ends)) if rest_ends else None), energies_final_J=energy.energies(), punch_work_J=h["work"].work,
+        energy_input_J=c.e_in, energy_removed_J=c.e_removed,
+        hammer_mass_kg=h["hammer_mass"], steps=info["steps"], dt_s=O.dt, wall_clock_s=info["wall"],
+        wall_clock_total_s=info["wall_total"], steps_per_second=info["steps"] / info["wall"] if info["wall"] > 0 else None,
+        us_per_particle_step=(info["wall"] / max(info["steps"], 1) / len(h["ids"]) * 1e6), threads=O.numThreads,
+        simulated_time_s=O.time, vtk_files=info["snaps"].files if info["snaps"] else [], resumes=c.resumes,
+        phases=phases, completed=not unfinished, unfinished_phases=list(unfinished),
+        max_element_overlap_over_radius=float(max(r.get("element_overlap", 0.0) for r in rows)),
+        parameters={k: getattr(p, k) for k in DEFAULTS},
+    )
+    series = dict(t=t, density=D, upper_force=F_up, lower_force=F_low, die_force=F_die, pressure=P, max_overlap=ov,
+                  coordination=Z, phase=phase.astype(str), stroke=np.array([r["stroke"] for r in rows]),
+                  z_upper=np.array([r["z_upper"] for r in rows]), z_lower=np.array([r["z_lower"] for r in rows]),
+                  slice_density=slices, slice_stress=stress, energy_error=err, loading_samples=sel,
+                  element_overlap=np.array([r.get("element_overlap", 0.0) for r in rows]), **rec)
+    return series, c.energy.arrays(), summary
+
+
+def _recorded(h, s):
+    """The recorder's series by name: time, punch forces (on the compact) and positions, the gap
+    between the punch faces, hammers' positions and velocities, the die wall's axial force."""
+    n_fac = len(h["facets"])
+    half = h["half"][2]
+    rec = dict(rec_t=s["t"], rec_upper_force=s["fz"][:, 0], rec_lower_force=-s["fz"][:, 1], rec_upper_z=s["z"][:, 2],
+               rec_upper_v=s["vz"][:, 2], rec_lower_z=s["z"][:, 3], rec_lower_v=s["vz"][:, 3],
+               rec_gap=(s["z"][:, 0] - half) - (s["z"][:, 1] + half), rec_die_force=-s["fz"][:, -n_fac:].sum(axis=1))
+    col = 4
+    if h["hammer"]:
+        rec.update(rec_hammer_z=s["z"][:, col], rec_hammer_v=s["vz"][:, col])
+        col += 1
+    if h["lower_hammer"]:
+        rec.update(rec_lower_hammer_z=s["z"][:, col], rec_lower_hammer_v=s["vz"][:, col])
+    return rec
+
+
+def _press_curve(p, h, c, info, rec, unfinished):
+    """Springback, unloading stiffness and ejection force from the recorder's press curve, each None
+    with a ``*_reason`` when its phase did not run or did not finish (a cut-off unloading would
+    report the gap at that moment as the unloaded height, a cut-off ejection a partial push)."""
+    out = dict(springback=None, springback_reason=None, unloading_stiffness_N_per_m=None, unloading_modulus_Pa=None,
+               ejection_force_N=None, ejection_force_reason=None)
+    t = rec["rec_t"]
+    if not p.unload:
+        out["springback_reason"] = "unload=False"
+    elif "unloading" in unfinished:
+        out["springback_reason"] = unfinished["unloading"]
+    else:
+        t0 = c.vars["t_unload"]
+        t_end = next(ph["t_end_s"] for ph in c.vars["phases"] if ph["name"] == "unloading")
+        # the recorder's samples of the unloading, closed by the state sample that ended it
+        last = [r for r in c.rows if r["phase"] == "unloading"][-1:]
+        window = (t >= t0) & (t <= t_end)
+        tt = np.concatenate([t[window], [r["t"] for r in last]])
+        gap = np.concatenate([rec["rec_gap"][window], [r["z_upper"] - r["z_lower"] for r in last]])
+        force = np.concatenate([rec["rec_upper_force"][window], [r["upper_force"] for r in last]])
+        before = t <= t0
+        H_min = float(min(rec["rec_gap"][before].min(), info["H_min"])) if before.any() else info["H_min"]
+        H0, k = analysis.unloading_crossing(tt, gap, force, t0)
+        out["springback"] = analysis.springback(H_min, H0)
+        if out["springback"] is None:
+            out["springback_reason"] = "the upper punch force never reached zero in the recorded unloading"
+        out["unloading_stiffness_N_per_m"] = k
+        out["unloading_modulus_Pa"] = None if k is None else k * H_min / h["area"]
+    if not p.eject:
+        out["ejection_force_reason"] = "eject=False"
+    elif "ejection" in unfinished:
+        out["ejection_force_reason"] = unfinished["ejection"]
+    else:
+        t0 = c.vars["t_eject"]
+        ej = [r["lower_force"] for r in c.rows if r["phase"] == "ejection"]
+        out["ejection_force_N"] = analysis.ejection_force(np.concatenate([rec["rec_lower_force"][t >= t0], ej]))
+    return out
+
+
+class VTKSnapshots:
+    """ParaView files of the particles (radius, velocity) and of the die facets at the ends of the
+    phases; the punch faces' heights are in each file's comment. ``state`` (of :meth:`state`)
+    continues the numbering of a checkpointed run."""
+
+    def __init__(self, directory, h, gap, state=None):
+        self.h, self.gap = h, gap  # gap(): (upper, lower) punch face heights (sampling.Compaction.gap)
+        self.writer = paraview.ParaViewWriter(directory, "die3d", state)
+
+    @property
+    def files(self):
+        return self.writer.files
+
+    def state(self):
+        return self.writer.state()
+
+    def snapshot(self, label):
+        from yade import O
+        h = self.h
+        zu, zl = self.gap()
+        comment = f"yade_ext die_3d {label} t={O.time:.6e} s upper_face_z={zu:.6e} m lower_face_z={zl:.6e} m"
+        self.writer.spheres(h["ids"], what=dict(velocity="b.state.vel"), comment=comment)
+        self.writer.facets(h["facets"], comment=comment)
