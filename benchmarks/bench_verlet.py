@@ -1,5 +1,5 @@
-"""Benchmark: the collider's Verlet distance (InsertionSortCollider.verletDist, the die3d parameter
-``verletDist``) against the cost of a 3D die step. YADE enlarges every sphere's bounding box by up
+"""Benchmark: the collider's Verlet distance (InsertionSortCollider.verletDist, set here on the
+die3d scene's collider; die3d has no parameter for it) against the cost of a 3D die step. YADE enlarges every sphere's bounding box by up
 to verletDist (default 0.5 x the smallest radius) so that the collider runs only every few hundred
 steps; every pair of overlapping boxes is a potential interaction that InteractionLoop visits, and
 whose Ig2 it calls, at every step. A smaller distance means fewer pairs per step and more collider

@@ -46,8 +46,5 @@ autodoc_preserve_defaults = True
 # Doc strings are written for the console's help() as much as for this site: a nitpicky build would
 # flag every plain-text reference in them.
 nitpicky = False
-# Doc strings refer to sibling modules relatively (:mod:`.analysis` inside the die3d package); when a
-# top-level module has the same last name (yade_ext.analysis) Sphinx warns that the reference is
-# ambiguous. That is a wording matter of the doc strings, not a broken page, so it does not fail
-# the build (every other warning does).
-suppress_warnings = ["ref.python"]
+# Doc strings name modules by their full path (the die3d package has an ``analysis`` and an ``output``
+# beside yade_ext's own): an ambiguous reference is a warning, and so an error.

@@ -8,6 +8,7 @@ is keyed on, so that a change of the code that made it gives a new key and a com
 - anything else (patches): the bytes as they are.
 """
 import ast
+import functools
 import hashlib
 import re
 from pathlib import Path
@@ -59,12 +60,17 @@ def shell_code(text):
 def code_of(path):
     """The content of one file that counts as code (see the module's doc)."""
     path = Path(path)
-    text = path.read_text()
-    if path.suffix == ".py":
+    return _code(path.suffix, path.read_text())
+
+
+@functools.lru_cache(maxsize=256)
+def _code(suffix, text):
+    """(cached by content: a fill key reads the same dozen files each time)"""
+    if suffix == ".py":
         return python_code(text)
-    if path.suffix in (".cpp", ".hpp", ".h", ".cc", ".c"):
+    if suffix in (".cpp", ".hpp", ".h", ".cc", ".c"):
         return c_code(text)
-    if path.suffix == ".sh":
+    if suffix == ".sh":
         return shell_code(text)
     return text
 

@@ -83,12 +83,12 @@ energy removed when holding elements and the elastic energy of contacts opened b
 by hand;
 ``energy_balance_rel_error`` is the largest deviation over the run / the total input.
 
-The package, one role a module: :mod:`.parameters` (DEFAULTS, ranges, declared runs),
-:mod:`.geometry` (the die), :mod:`.fill` (packing, settling, cache key, seeding), :mod:`.scene`
-(bodies, engines, punches, hammers), :mod:`.sampling` (the run's state and samples), :mod:`.phases`
-(loading, strokes, rests, unloading, ejection and their end tests), :mod:`.analysis` (pure numpy:
-P(D), springback, unloading stiffness, ejection force, inertia number), :mod:`.output` (summary,
-ParaView files), :mod:`.run` (run, checkpoint, resume). The names below are the public API.
+The package, one role a module (each ``yade_ext.scenarios.die3d.<name>``): ``parameters`` (DEFAULTS,
+ranges, declared runs), ``geometry`` (the die), ``fill`` (packing, settling, cache key, seeding),
+``scene`` (bodies, engines, punches, hammers), ``sampling`` (the run's state and samples), ``phases``
+(loading, strokes, rests, unloading, ejection and their end tests), ``analysis`` (pure numpy: P(D),
+springback, unloading stiffness, ejection force, inertia number), ``output`` (summary, ParaView
+files), ``run`` (run, checkpoint, resume). The names below are the public API.
 """
 from .analysis import at_density, loading_curve, unloading_crossing  # noqa: F401
 from .fill import (FILL_CODE, FILL_KEYS, fill, fill_cache_path, fill_from_positions, fill_key,  # noqa: F401

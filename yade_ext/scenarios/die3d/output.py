@@ -7,8 +7,8 @@ from .parameters import DEFAULTS, DENSITY_KEYS
 
 
 def summarise(p, h, c, info):
-    """(series, energies, summary) of a finished run: the samples of ``c`` (:class:`.sampling.Compaction`)
-    and the recorder's series, read as :mod:`.analysis` defines them."""
+    """(series, energies, summary) of a finished run: the samples of ``c`` (:class:`~yade_ext.scenarios.die3d.sampling.Compaction`)
+    and the recorder's series, read as :mod:`~yade_ext.scenarios.die3d.analysis` defines them."""
     from yade import O
     from yade.wrapper import StateArrays
     rows = c.rows

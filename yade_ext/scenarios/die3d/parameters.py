@@ -14,15 +14,15 @@ DEFAULTS = params.Defaults(
     dieMesh="prism",           # 'prism': one tall triangle per side face; 'stl': the STL's triangles as they are
     dieRadius=15.0,            # cylinder inner radius / square half side [R]
     dieSegments=48,            # faces of the cylinder
-    gearTeeth=12,
+    gearTeeth=12,              # teeth of the gear die
     gearRootRadius=13.0,       # [R]
     gearTipRadius=16.5,        # [R]
-    nParticles=3000,
+    nParticles=3000,           # spheres in the die
     radius=50e-6,              # R [m]
     smallFraction=0.0,         # fraction of smaller particles (radius uniform in [smallRadiusMin R, R))
-    smallRadiusMin=0.75,
+    smallRadiusMin=0.75,       # smallest radius of the smaller particles [R]
     steelFraction=0.0,         # fraction of steel particles
-    seed=1,
+    seed=1,                    # random sizes, kinds and lattice jitter of the fill
     friction=True,             # mu = 0.1 between particles
     adhesion=False,            # w = 0.5 J/m^2 between particles
     wallFriction=0.1,          # mu of die-particle and punch-particle contacts
@@ -32,15 +32,15 @@ DEFAULTS = params.Defaults(
     fillTolerance=0.05,        # unbalanced force ending the collapse
     fillQuenchChunks=20,       # static relaxation after the collapse: chunks of 500 steps with velocities zeroed
     fillTimestepFactor=0.2,    # f_t of eq. (3.3) while filling (elastic contacts)
-    fillMaxSteps=400000,
-    fillCache=True,
+    fillMaxSteps=400000,       # steps of the gravity collapse at most
+    fillCache=True,            # reuse a settled fill of the same parameters and code (out/die_3d/.fill_cache)
     timestepFactor=0.01,       # f_t of eq. (3.3) for the compaction
     dt=0.0,                    # [s]; 0 = eq. (3.3) with timestepFactor
     punchSpeed=1.0,            # quasi-static loading/unloading speed [m/s]
-    targetDensity=0.85,
+    targetDensity=0.85,        # relative density ending the quasi-static loading
     targetPressure=0.0,        # [Pa]; > 0: load to this upper-punch pressure instead of targetDensity
-    unload=True,
-    eject=False,
+    unload=True,               # lift the upper punch until its force is zero (springback)
+    eject=False,               # then push the compact out with the lower punch (needs unload)
     ejectSpeed=1.0,            # [m/s]
     ejectDistance=2.0,         # [R]
     compactionEnergy=5.0,      # [J/g] of powder, upper hammer
@@ -49,8 +49,8 @@ DEFAULTS = params.Defaults(
     assists=0,                 # relaxation assists between hammer and upper punch
     assistMassFraction=0.25,   # each assist's mass / hammer mass
     contactRadiusRatio=18.0,   # curved struck faces of punches and assists [R]
-    strokes=1,
-    doubleActing=False,
+    strokes=1,                 # hammer strokes (impact mode)
+    doubleActing=False,        # a second hammer strikes the lower punch from below (impact mode)
     lowerEnergyFraction=1.0,   # lower hammer energy / upper hammer energy
     lowerDelay=0.0,            # [s] the lower hammer arrives this much later
     restTime=10e-6,            # [s] with punches held after a stroke
@@ -65,7 +65,7 @@ DEFAULTS = params.Defaults(
     progressInterval=30.0,     # [s of wall clock] between progress lines
     checkpointInterval=1800.0, # [s of wall clock] between checkpoints (yade_ext.checkpoint; scripts/die_3d.py); 0 = none
     resume=True,               # continue from a checkpoint of the same parameters if there is one
-    quiet=False,
+    quiet=False,               # no progress lines
 )
 
 

@@ -2,7 +2,7 @@
 place by index): loading or impact strokes with their rests, unloading, ejection; each with its
 start, its end test and its finish. Whether each phase finished (its end test met before its time
 limit) is kept in ``c.vars['phases']``: a quantity of a phase that did not finish is not reported
-(:mod:`.output`)."""
+(:mod:`~yade_ext.scenarios.die3d.output`)."""
 from .sampling import shift_element
 
 #: how far the upper punch is lifted for the ejection [R]: clear of the compact
