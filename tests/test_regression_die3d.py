@@ -22,7 +22,9 @@ and re-run and compared by ``bash tools/test.sh --table-regression -k table_row`
 fill it started from (``fill.npz`` beside its summary). They were stored before the springback was
 read from the recorder's zero crossing (issue 20): their stored springback is the first 1 µs sample
 with zero force, which overshoots by at most one sample of punch travel, so the new value must lie
-within that sample below it. A row without a stored reference is reported as skipped with the
+within that sample below it; and the ejection (qs_cylinder) started at once, where it now rises to
+its speed over ``ejectRampTime``, which adds steps after every stored quantity is read, so that
+row's step count is not compared. A row without a stored reference is reported as skipped with the
 command that stores it."""
 import pytest
 
@@ -55,8 +57,10 @@ def test_table_row(desc):
         pytest.skip(f"no stored reference for {desc}: run the row, then bash tools/make_reference.sh {NAME} --from-out {desc}")
     stored = json.loads((d / "summary.json").read_text())
     old_springback = "unloading_stiffness_N_per_m" not in stored  # stored with the sample-based springback
-    summary, series = regression.run_and_compare(NAME, desc, skip=("springback",) if old_springback else (),
-                                                 quiet=True, vtkSnapshots=False)
+    skip = ("springback",) if old_springback else ()
+    if old_springback and regression.reference_runs(NAME)[desc].eject:
+        skip += ("steps",)  # stored with the ejection started at once: the 10 µs ramp adds steps after the results
+    summary, series = regression.run_and_compare(NAME, desc, skip=skip, quiet=True, vtkSnapshots=False)
     if old_springback and stored["springback"] is not None:
         p = regression.reference_runs(NAME)[desc]
         interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)

@@ -1,6 +1,6 @@
 """Analysis shared by the scenarios: shock front tracking and wave speeds.
 
-Shock front (thesis 4.1): at each sampled time, the particle with the largest |net force|.
+Shock front (thesis 4.1): at each sampled time, the particle with the largest ``|net force|``.
 Shock velocity: the speed of that front. Mean speeds reported:
 
 - first forward pass: distance between the centres of the particle hit first and of the particle
@@ -22,8 +22,8 @@ import numpy as np
 
 
 def shock_front(net_force, rel_threshold=1e-3):
-    """Index of the particle with the largest |net force| per sample, -1 where no force acts
-    (max |F| below rel_threshold of the run's maximum)."""
+    """Index of the particle with the largest ``|net force|`` per sample, -1 where no force acts
+    (max ``|F|`` below rel_threshold of the run's maximum)."""
     a = np.abs(np.asarray(net_force))
     front = a.argmax(axis=1)
     peak = a.max(axis=1)

@@ -1,4 +1,4 @@
-"""The standard engine list of yade_ext scenes (contact-law.md, 'Integration').
+"""The standard engine list of yade_ext scenes (contact-law.md, 'Integration')::
 
     ThreadBudget               at most bodies / min_bodies_per_thread of the requested threads
     ForceResetter
@@ -9,6 +9,9 @@
     ElastoPlasticAdhesiveFaultCheck   turns a fault found inside the loop into an exception
     [extra engines: recorders, loading-element controllers...]
     NewtonIntegrator           damping 0 (YADE's default 0.2 would damp the shock), no gravity
+
+A StabilityCheck (the time step against the contacts that exist) can be placed between the
+interaction loop and the fault check (``stability_check``).
 """
 LAW_LABEL = "contactLaw"
 INTEGRATOR_LABEL = "newton"

@@ -113,7 +113,7 @@ def spacetime_maps(path, t, force, velocity, deformation, front, labels, titles,
 
 def chain_spacetime(path, s, title="", t_max=None):
     """Space-time maps (time x particle index) of net force, velocity and deformation of a chain;
-    the tracked shock front (largest |net force|) is overlaid on the force map."""
+    the tracked shock front (largest ``|net force|``) is overlaid on the force map."""
     spacetime_maps(path, s["t"], s["net_force"], s["velocity"], s["deformation"], s["front"],
                    ("net force [mN]", "velocity [m/s]", "deformation [µm]"),
                    ("(a) shock propagation", "(b) particle velocity", "(c) particle deformation"), "particle", title, t_max)

@@ -31,7 +31,7 @@ the hammer moves in -y. "Hammer velocity" in figures and in the P-point analysis
 speed -v_y; ``final_hammer_velocity_m_s`` is v_y (positive: rebound).
 
 Hex (and nonhomog) rows: row-averaged y net force, y velocity and deformation (rows counted from the
-hammer) give space-time maps; the shock front is the row with the largest |mean net force| at each
+hammer) give space-time maps; the shock front is the row with the largest ``|mean net force|`` at each
 sample (yade_ext.analysis.shock_front), its mean speeds over the first pass and the first cycle come
 from analysis.shock_speeds, and the compaction cycles (front hammer -> bottom -> hammer) are
 detected on it up to P3 (:func:`compaction_cycles`).

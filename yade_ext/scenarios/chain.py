@@ -7,10 +7,12 @@ particle, and it deforms only elastically (contact-law.md). Its mass is set from
 energy per gram of powder: 1/2 M v^2 = E_c m_powder.
 
 Stop criterion (``stopCriterion``):
+
   'release' (default): run until the loading element has left particle 1 while moving back
       (its velocity < 0 and no closed contact with particle 1), then for ``afterReleaseTransits``
       more transit times of the chain (N / sqrt(k/m), k of eq. 2.7), so that the final expansion
       and separation reach the dead end; or until ``maxTime``.
+
   'time': run until ``maxTime``.
 """
 import math

@@ -13,6 +13,7 @@ mass, piston 1/2 and each relaxation assist 1/4 of the hammer mass; loading elem
 deform only elastically (high yield stress, contact-law.md); hammer at 3 m/s; adhesion on or off.
 
 Choices the thesis leaves open (all parameters):
+
 - The piston's side struck by the hammer has radius ``contactRadiusRatio`` x R (thesis: 18). We give
   every contact between two loading elements, and RA2's contact with the die wall, that same curved
   face (``assistContactRadiusRatio``, default 18): each element is struck on a curved face and
@@ -32,6 +33,7 @@ Choices the thesis leaves open (all parameters):
   its own interface, so the members' volumes never touch anything else.
 
 Definitions (thesis 3.3, Fig 3.5):
+
 - front/rear compaction end: the flat face touching particle 1 / the last particle (the rear end
   is the die wall in cases A, B, D, RA2 in C, E); displacements positive towards the particles.
 - SED = front-end displacement + rear-end displacement (both towards the particles), each measured

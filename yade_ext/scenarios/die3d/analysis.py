@@ -84,5 +84,5 @@ def ejection_force(force):
 
 
 def relative_error_series(errors, scale):
-    """|balance error| / scale per sample (the scale: initial energy + input + largest |work|)."""
+    """``|balance error| / scale`` per sample (the scale: initial energy + input + largest ``|work|``)."""
     return np.abs(np.asarray(errors, dtype=float)) / max(scale, 1e-300)

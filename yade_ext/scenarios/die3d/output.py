@@ -119,7 +119,7 @@ def _press_curve(p, h, c, info, rec, unfinished):
     with a ``*_reason`` when its phase did not run or did not finish (a cut-off unloading would
     report the gap at that moment as the unloaded height, a cut-off ejection a partial push)."""
     out = dict(springback=None, springback_reason=None, unloading_stiffness_N_per_m=None, unloading_modulus_Pa=None,
-               ejection_force_N=None, ejection_force_reason=None)
+               ejection_force_N=None, ejection_sliding_force_N=None, ejection_force_reason=None)
     t = rec["rec_t"]
     if not p.unload:
         out["springback_reason"] = "unload=False"
@@ -147,9 +147,12 @@ def _press_curve(p, h, c, info, rec, unfinished):
     elif "ejection" in unfinished:
         out["ejection_force_reason"] = unfinished["ejection"]
     else:
-        t0 = c.vars["t_eject"]
+        t0, t_full = c.vars["t_eject"], c.vars.get("t_full_speed", c.vars["t_eject"])
         ej = [r["lower_force"] for r in c.rows if r["phase"] == "ejection"]
         out["ejection_force_N"] = analysis.ejection_force(np.concatenate([rec["rec_lower_force"][t >= t0], ej]))
+        # at the full, constant speed: no inertia of the compact in it (the ramp's acceleration is over)
+        steady = rec["rec_lower_force"][t >= t_full]
+        out["ejection_sliding_force_N"] = float(np.mean(steady)) if len(steady) else None
     return out
 
 

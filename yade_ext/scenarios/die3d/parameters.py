@@ -41,7 +41,8 @@ DEFAULTS = params.Defaults(
     targetPressure=0.0,        # [Pa]; > 0: load to this upper-punch pressure instead of targetDensity
     unload=True,               # lift the upper punch until its force is zero (springback)
     eject=False,               # then push the compact out with the lower punch (needs unload)
-    ejectSpeed=1.0,            # [m/s]
+    ejectSpeed=1.0,            # [m/s] of the lower punch pushing the compact out
+    ejectRampTime=10e-6,       # [s] over which the ejection speed rises from 0 (0: started at once)
     ejectDistance=2.0,         # [R]
     compactionEnergy=5.0,      # [J/g] of powder, upper hammer
     impactVelocity=10.0,       # [m/s]
@@ -108,6 +109,7 @@ PARAMETER_RANGES = dict(
     eject=params.Validated(lambda v, p: _flag_needing(v, p, "eject", p.unload, "unload=True: the compact is pushed out "
                                                       "only after the upper punch has left it"), "True (with unload=True) or False"),
     ejectSpeed=params.positive(),
+    ejectRampTime=params.interval(0, "maxTime"),
     ejectDistance=params.non_negative(),
     compactionEnergy=params.positive(),
     impactVelocity=params.positive(),

@@ -101,9 +101,10 @@ class _Phase:
     it), run until ``done(c)`` or simulated time ``limit(c)`` (the parameter ``limit_name`` sets it,
     or maxTime if it comes first), then ``finish(c, reached)``."""
 
-    def __init__(self, name, done, limit, describe, start=None, finish=None, limit_name="maxTime"):
+    def __init__(self, name, done, limit, describe, start=None, finish=None, limit_name="maxTime", during=None):
         self.name, self.done, self.limit, self.describe, self.limit_name = name, done, limit, describe, limit_name
         self.start, self.finish = start or (lambda c: None), finish or (lambda c, ok: None)
+        self.during = during or (lambda c: None)
 
 
 def _phases(p, c):
@@ -181,16 +182,27 @@ def _phases(p, c):
             shift_element(h["upper"], EJECT_LIFT * R)
             lb = O.bodies[h["lower"]["id"]]
             lb.dynamic = False
-            lb.state.vel = (0, 0, p.ejectSpeed)
             c.vars["t_eject"] = O.time
+            ramp(c)
             c.vars["z_start"] = c.gap()[1]
             c.vars["eject_target"] = c.vars["z_start"] + p.ejectDistance * R
+
+        def ramp(c):
+            # the lower punch's speed rises linearly to ejectSpeed over ejectRampTime (one step per
+            # state sample): started at once, the push hits the compact like an impact, and its
+            # peak force grows as the speed squared (0.19 / 0.044 / 0.013 N at 1 / 0.5 / 0.25 m/s
+            # on 300 particles, all within the first 0.1 R, the sliding force ~1e-4 N)
+            t = O.time - c.vars["t_eject"] + c.chunk * O.dt  # the speed of the coming chunk
+            f = 1.0 if not p.ejectRampTime > 0 else min(1.0, t / p.ejectRampTime)
+            O.bodies[h["lower"]["id"]].state.vel = (0, 0, f * p.ejectSpeed)
+            if f >= 1.0 and "t_full_speed" not in c.vars:
+                c.vars["t_full_speed"] = O.time
 
         def ejected(c, ok):
             O.bodies[h["lower"]["id"]].state.vel = (0, 0, 0)
         phases.append(_Phase("ejection", lambda c: c.gap()[1] >= c.vars["eject_target"], lambda c: p.maxTime,
                              lambda c: (f"lower punch {(c.gap()[1] - c.vars['z_start']) / R:.2f} / {p.ejectDistance} R",
-                                        c.gap()[1], c.vars["eject_target"]), start=eject, finish=ejected))
+                                        c.gap()[1], c.vars["eject_target"]), start=eject, finish=ejected, during=ramp))
     return phases
 
 

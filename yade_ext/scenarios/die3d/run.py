@@ -79,7 +79,7 @@ def run(p, vtk_dir=None, fill_result=None, checkpoint=None):
         if i > c.phase_index:  # (a run resumed inside phase i has started it already)
             c.phase_index = i
             phase.start(c)
-        ok = c.advance(phase.name, lambda: phase.done(c), phase.limit(c), lambda: phase.describe(c))
+        ok = c.advance(phase.name, lambda: phase.done(c), phase.limit(c), lambda: phase.describe(c), lambda: phase.during(c))
         c.vars.setdefault("phases", []).append(_phase_record(p, c, phase, ok))
         if not ok and O.time >= p.maxTime:
             c.vars["expired"] = f"maxTime reached during {phase.name}"

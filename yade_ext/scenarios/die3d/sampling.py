@@ -171,8 +171,9 @@ class Compaction:
                     worst = max(worst, I.geom.penetrationDepth)
         return worst
 
-    def advance(self, phase, done, max_time, describe):
-        """Run in chunks (sampling after each) until done() or max_time [s]; returns True if done."""
+    def advance(self, phase, done, max_time, describe, during=None):
+        """Run in chunks (sampling after each) until done() or max_time [s]; returns True if done.
+        ``during()``, if given, runs after every chunk (a phase's own control, e.g. a velocity ramp)."""
         from yade import O
         self.phase = phase
         t_limit = min(max_time, self.p.maxTime)
@@ -184,6 +185,8 @@ class Compaction:
             if O.time >= t_limit:
                 return False
             runner.run_steps(self.chunk)
+            if during is not None:
+                during()
             self.sample()
             text, value, target = describe()
             self.progress(phase, text, value, target)
