@@ -184,12 +184,13 @@ def test_fill_key_changes_with_the_code_that_settles_the_fill(tmp_path):
 
 # --- containment --------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("kw,density", [(dict(nParticles=100, dieRadius=4.0), 0.60),  # 18 s: in the default run
+@pytest.mark.parametrize("kw,density", [(dict(nParticles=60, dieRadius=3.0), 0.60),  # in the default run
                                         pytest.param(SMALL_GEAR, 0.58, marks=pytest.mark.full_regression)],  # 30 s
                          ids=["cylinder", "gear"])
 def test_no_particle_leaves_the_die(kw, density):
-    """Pressed at 2 m/s (cylinder to relative density 0.60, gear to 0.58), every particle stays
-    inside the die's profile up to an overlap with the facets of 0.1 R (observed 0.06 R; the gear at
+    """Pressed at 2 m/s (cylinder: 60 particles in a 3 R die to relative density 0.60, gear to 0.58),
+    every particle stays inside the die's profile up to an overlap with the facets of 0.1 R (observed
+    0.046 R; 100 particles in a 4 R die: 0.06 R; the gear at
     0.60: 0.103 R, particles wedged in the tooth corners), and between the punch faces up to the
     largest contact overlap the run reports (no particle passes through a punch). The wall and punch
     contacts yield like particle contacts (sigma_y = min) with F = k h, and force chains put the

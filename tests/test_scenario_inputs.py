@@ -51,7 +51,7 @@ BAD = {
         ("fillDamping", 1.0), ("fillTolerance", 0.0), ("fillQuenchChunks", 0), ("fillTimestepFactor", 0.0),
         ("fillTimestepFactor", 1.5), ("fillMaxSteps", 0), ("fillCache", None), ("timestepFactor", 0.0), ("maxTime", 0.0),
         ("dt", -1e-9), ("dt", 1.0), ("punchSpeed", 0.0), ("targetDensity", 1.0), ("targetDensity", 0.0),
-        ("targetPressure", -1.0), ("unload", 0), ("eject", "yes"), ("ejectSpeed", 0.0), ("ejectRampTime", -1e-6), ("ejectRampTime", 1.0), ("ejectDistance", -1.0),
+        ("targetPressure", -1.0), ("unload", 0), ("eject", "yes"), ("ejectSpeed", 0.0), ("ejectRampTime", -1e-6), ("ejectRampTime", float("inf")), ("ejectDistance", -1.0),
         ("compactionEnergy", 0.0), ("impactVelocity", -10.0), ("punchMassRatio", 0.0), ("assists", -1), ("assists", 7),
         ("assistMassFraction", 0.0), ("contactRadiusRatio", 0.0), ("strokes", 0), ("doubleActing", 1),
         ("lowerEnergyFraction", 0.0), ("lowerDelay", -1e-6), ("restTime", -1e-6), ("strokeMaxTime", 0.0),

@@ -109,7 +109,7 @@ PARAMETER_RANGES = dict(
     eject=params.Validated(lambda v, p: _flag_needing(v, p, "eject", p.unload, "unload=True: the compact is pushed out "
                                                       "only after the upper punch has left it"), "True (with unload=True) or False"),
     ejectSpeed=params.positive(),
-    ejectRampTime=params.interval(0, "maxTime"),
+    ejectRampTime=params.non_negative(),
     ejectDistance=params.non_negative(),
     compactionEnergy=params.positive(),
     impactVelocity=params.positive(),
