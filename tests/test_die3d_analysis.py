@@ -96,3 +96,8 @@ def test_inertia_number_is_strain_rate_times_size_times_sqrt_density_over_pressu
 def test_ejection_force_is_the_peak_push():
     assert analysis.ejection_force([0.0, 3.0, 7.5, 2.0]) == 7.5
     assert analysis.ejection_force([]) is None
+
+
+def test_the_energy_balance_series_is_the_error_over_the_scale():
+    assert_allclose(analysis.relative_error_series([-2e-9, 0.0, 1e-9], 1e-4), [2e-5, 0.0, 1e-5], rtol=1e-15)
+    assert analysis.relative_error_series([0.0], 0.0)[0] == 0.0  # an empty scene's scale divides by 1e-300

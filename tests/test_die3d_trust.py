@@ -98,22 +98,15 @@ def test_impact_then_unloading_and_ejection_keeps_the_energy_balance_and_the_ele
     h, s, e, summary = die3d.run(p)
     assert summary["completed"], summary["unfinished_phases"]
     assert summary["energy_balance_rel_error"] < 1e-4
-    rows = [r for r in _rows(s)]
-    after = [r["element_overlap"] for r in rows if r["phase"] in ("unloading", "ejection")]
-    assert after and max(after) < 1e-3
+    after = s["element_overlap"][np.isin(s["phase"], ["unloading", "ejection"])]
+    assert len(after) and after.max() < 1e-3
     st = materials.STEEL
     Estar = 1 / (2 * (1 - st["poisson"] ** 2) / st["young"])
     M = summary["hammer_mass_kg"]
     m_eff = M * p.punchMassRatio * M / (M + p.punchMassRatio * M)
     h_max = (15 * m_eff * p.impactVelocity ** 2 / (16 * Estar * math.sqrt(p.contactRadiusRatio * R))) ** 0.4
-    assert max(r["element_overlap"] for r in rows) * R < h_max
+    assert s["element_overlap"].max() * R < h_max
     assert summary["ejection_force_N"] > 0 and summary["springback"] > 0
-
-
-def _rows(series):
-    """The state samples as dicts of the series the run returns (phase, element overlap / R)."""
-    for k in range(len(series["t"])):
-        yield dict(phase=str(series["phase"][k]), element_overlap=float(series["element_overlap"][k]))
 
 
 # --- the live stability check ---------------------------------------------------------------------

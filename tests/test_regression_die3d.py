@@ -63,7 +63,7 @@ def test_table_row(desc):
     summary, series = regression.run_and_compare(NAME, desc, skip=skip, quiet=True, vtkSnapshots=False)
     if old_springback and stored["springback"] is not None:
         p = regression.reference_runs(NAME)[desc]
-        interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
+        interval = die3d.state_interval(p)
         H_min = min(series["z_upper"] - series["z_lower"])
         one_sample = p.punchSpeed * interval / H_min
         assert stored["springback"] - one_sample * (1 + 1e-6) <= summary["springback"] <= stored["springback"] * (1 + 1e-6)
@@ -138,3 +138,21 @@ def test_every_reference_is_covered():
     stored = sorted(d.name for d in (regression.REFERENCE_DIR / NAME).iterdir() if d.is_dir())
     assert set(stored) <= set(FAST + FULL + TABLE), stored
     assert len(TABLE) == 8 and die3d.FULL_TABLE in die3d.REFERENCES["tables"]
+
+
+def test_bands_are_three_times_the_largest_deviation_never_below_their_floor():
+    """regression.measure_bands on synthetic runs: 3 x the largest deviation of each scalar (dict
+    entries by dotted name) and series (on the reference's times), a floor where given, and a
+    quantity that exists in the reference but not in a perturbed run refused (no band for it)."""
+    import numpy as np
+    t = np.linspace(0, 1, 11)
+    ref = ({"a": 1.0, "d": {"x": 2.0, "y": None}, "n": 5}, {"t": t, "f": t ** 2})
+    runs = [({"a": 1.1, "d": {"x": 2.0, "y": None}, "n": 5}, {"t": t, "f": t ** 2 + 0.01}),
+            ({"a": 0.8, "d": {"x": 2.5, "y": None}, "n": 5}, {"t": t, "f": t ** 2 - 0.03})]
+    b = regression.measure_bands(*ref, runs, ["a", "d", "n"], ["f"], floors={"n": 2.0})
+    assert b["summary"]["a"] == pytest.approx(3 * 0.2) and b["summary"]["d.x"] == pytest.approx(1.5)
+    assert b["summary"]["n"] == 2.0 and "d.y" not in b["summary"]
+    assert b["series"]["f"] == pytest.approx(0.09)
+    runs[1][0]["a"] = None
+    with pytest.raises(ValueError, match="a is 1.0 in the reference but None in perturbed runs"):
+        regression.measure_bands(*ref, runs, ["a", "d", "n"], ["f"])

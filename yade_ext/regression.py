@@ -66,10 +66,14 @@ def measure_bands(reference_summary, reference_series, runs, summary_keys, serie
     ref_flat = _flat({k: reference_summary[k] for k in summary_keys})
     out = {"summary": {}, "series": {}, "largest_deviation": {}, "runs": len(runs), "safety": BAND_SAFETY,
            "floors": dict(floors)}
+    run_flats = [_flat({k: s[k] for k in summary_keys}) for s, _ in runs]
     for k, v in ref_flat.items():
         if v is None or isinstance(v, (bool, str)):
             continue
-        dev = max(abs(float(_flat({kk: s[kk] for kk in summary_keys}).get(k) or 0.0) - float(v)) for s, _ in runs)
+        missing = [i for i, f in enumerate(run_flats) if f.get(k) is None]
+        if missing:  # a quantity that exists in some runs only has no band (0 for it would be a loose one)
+            raise ValueError(f"measure_bands: {k} is {v!r} in the reference but None in perturbed runs {missing}")
+        dev = max(abs(float(f[k]) - float(v)) for f in run_flats)
         out["largest_deviation"][k] = dev
         out["summary"][k] = max(BAND_SAFETY * dev, floors.get(k, 0.0))
     ref_t = np.asarray(downsample(reference_series, series_keys)["t"])

@@ -84,5 +84,6 @@ def ejection_force(force):
 
 
 def relative_error_series(errors, scale):
-    """``|balance error| / scale`` per sample (the scale: initial energy + input + largest ``|work|``)."""
+    """``|balance error| / scale`` per sample (the scale: initial energy + input + largest ``|work|``;
+    a scale of zero, nothing in the scene, divides by 1e-300)."""
     return np.abs(np.asarray(errors, dtype=float)) / max(scale, 1e-300)

@@ -40,8 +40,7 @@ def summarise(p, h, c, info):
     slices = np.array([r["slice_density"] for r in rows])
     stress = np.array([r["slice_stress"] for r in rows])
     final_slices = slices[i_final]
-    e_scale = max(c.e0 + c.e_in + max(abs(r["work"]) for r in rows), 1e-300)
-    err = np.array([abs(r["energy_error"]) for r in rows]) / e_scale
+    err = analysis.relative_error_series([r["energy_error"] for r in rows], c.e0 + c.e_in + max(abs(r["work"]) for r in rows))
     # the last sample of every rest phase (compact at rest under held punches)
     rest_ends = [i for i in range(len(rows)) if rows[i]["phase"].startswith("rest")
                  and (i + 1 == len(rows) or rows[i + 1]["phase"] != rows[i]["phase"])]

@@ -157,6 +157,11 @@ def _flag_needing(v, p, name, condition, needs):
         raise ValueError(f"{name}=True needs {needs}")
 
 
+def state_interval(p):
+    """The interval of the state samples [s]: ``stateInterval``, or 1 µs quasi-static, 0.1 µs impact."""
+    return p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
+
+
 def check(p):
     """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES (nothing is built)."""
     return params.check_ranges(p, PARAMETER_RANGES)

@@ -5,7 +5,7 @@ import time
 from ... import recorders
 from . import output
 from .fill import fill
-from .parameters import DEFAULTS, NOT_RESULTS, check
+from .parameters import DEFAULTS, NOT_RESULTS, check, state_interval
 from .phases import _phases
 from .sampling import Compaction, Progress
 from .scene import build
@@ -138,8 +138,7 @@ def band_floors(p, summary, series):
     so the step count moves by whole chunks of steps, one per such phase; the springback's
     unloaded height is interpolated between recorder samples, exactly only where the force crosses
     zero linearly, so it moves by up to one recorder interval of punch travel."""
-    interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
-    chunk = max(1, int(round(interval / summary["dt_s"])))
+    chunk = max(1, int(round(state_interval(p) / summary["dt_s"])))
     decided = [ph for ph in summary["phases"] if ph["name"] == "unloading" or ph["name"].startswith("stroke")]
     H_min = float(min(series["z_upper"] - series["z_lower"]))
     return {"steps": float(chunk * len(decided)), "springback": p.punchSpeed * p.sampleInterval / H_min}

@@ -8,6 +8,7 @@ import time
 import numpy as np
 
 from ... import energy, packing3d, recorders, runner
+from .parameters import state_interval
 
 
 class Progress:
@@ -57,8 +58,7 @@ class Compaction:
         self.p, self.h = p, h
         self.energy = recorders.EnergySeries()
         self.progress = Progress(p.progressInterval, p.quiet)
-        interval = p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
-        self.chunk = max(1, int(round(interval / O.dt)))
+        self.chunk = max(1, int(round(state_interval(p) / O.dt)))
         self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
         # the faces by which loading elements touch each other (collision masks keep particles off them)
         self.element_faces = element_faces(h)
