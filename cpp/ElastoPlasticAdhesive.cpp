@@ -71,6 +71,11 @@ namespace {
 			o << "c2=" << m.c2 << " (plastic constraint factor c^2) must be > 0 and finite";
 		else if (m.frictionModel != "spring" && m.frictionModel != "sliding")
 			o << "frictionModel='" << m.frictionModel << "' must be 'spring' or 'sliding'";
+		else if (m.highDensity != "none" && m.highDensity != "bulk")
+			o << "highDensity='" << m.highDensity << "' must be 'none' or 'bulk'";
+		else if (!(m.psiB > 0 && m.psiB < 1)) o << "psiB=" << m.psiB << " (psi_b, the bulk trigger) must be in (0, 1)";
+		else if (m.highDensity == "bulk" && !(m.poisson < 0.5))
+			o << "poisson=" << m.poisson << " must be < 0.5 with highDensity='bulk' (the bulk modulus E/(3(1-2 nu)) must be finite)";
 		return o.str();
 	}
 
@@ -100,6 +105,11 @@ namespace {
 			if (const auto* s = dynamic_cast<const Sphere*>(b->shape.get())) return s->radius;
 		}
 		return std::numeric_limits<Real>::infinity();
+	}
+
+	bool bothSpheres(const Interaction& I, Scene* scene)
+	{
+		return std::isfinite(bodyRadius(Body::byId(I.getId1(), scene))) && std::isfinite(bodyRadius(Body::byId(I.getId2(), scene)));
 	}
 
 	// Common to both Ip2: fill the pair constants of a new phys.
@@ -202,6 +212,16 @@ void Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesive
 	            "frictionModel='" + b->frictionModel + "' differs from '" + a->frictionModel + "' of " + materialName(*a)
 	                    + ": both materials of a contact must use the same friction model"))
 		return;
+	// the bulk response (BulkResponse) is per particle: two spheres in contact must agree on it
+	if (a->highDensity != b->highDensity && bothSpheres(*I, scene)
+	    && reportInvalid(
+	            *phys,
+	            *I,
+	            *b,
+	            "highDensity='" + b->highDensity + "' differs from '" + a->highDensity + "' of " + materialName(*a)
+	                    + ": two spheres in contact must use the same high-density model (set it on both materials, or make a loading "
+	                      "element a wall, box or facet, which is a rigid flat for it)"))
+		return;
 	setPairConstants(
 	        *phys, *I, scene, *a, *b, a->yieldStress, b->yieldStress, a->workOfAdhesion, b->workOfAdhesion, a->c2, b->c2, frictionModelCode(*a));
 }
@@ -222,6 +242,17 @@ void Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys::go(
 	if (reportInvalid(*phys, *I, *m1, own1 ? checkOwnMat(*own1) : checkFrictMat(*f1))
 	    || reportInvalid(*phys, *I, *m2, own2 ? checkOwnMat(*own2) : checkFrictMat(*f2)))
 		return;
+	// A plain FrictMat sphere has no bulk response: it cannot touch a sphere that has one.
+	for (const auto* own : { own1, own2 }) {
+		if (own && own->highDensity != "none" && bothSpheres(*I, scene)
+		    && reportInvalid(
+		            *phys,
+		            *I,
+		            *own,
+		            "highDensity='" + own->highDensity + "' touches a FrictMat sphere, which has none: two spheres in contact must use the "
+		                                                 "same high-density model"))
+			return;
+	}
 	// A plain FrictMat never yields and is not adhesive.
 	setPairConstants(
 	        *phys,

@@ -38,6 +38,8 @@ public:
 		((Real,workOfAdhesion,0,Attr::triggerPostLoad,"Work of adhesion $w$ [J/m²] (thesis 2.11; 0.5 J/m² in the thesis, 0 = no adhesion). Mixed as $\\sqrt{w_1 w_2}$. Must be ≥ 0."))
 		((Real,c2,1.43,Attr::triggerPostLoad,"Plastic constraint factor $c^2$ [-] of (2.5), (2.6); 1.43 for an ideally plastic material. Pairs use the value of the material with the smaller yield stress. Must be > 0."))
 		((std::string,frictionModel,"spring",Attr::triggerPostLoad,"Tangential model: ``'spring'`` (incremental Mindlin spring $k_s=8G^*a$ capped by $\\mu F_{crit}$, contact-law.md) or ``'sliding'`` (the thesis's eq. 2.12 as written: $F_t=-\\mu F_{crit}\\hat t$ opposing the relative tangential velocity, no sticking; regularised at small slip speed, see :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive.slidingStopFraction`). Two materials in contact must use the same model; a :yref:`FrictMat` partner takes ours."))
+		((std::string,highDensity,"none",Attr::triggerPostLoad,"High-density model of the particles made of this material: ``'none'`` (the thesis's pairwise law alone; default, every thesis reproduction) or ``'bulk'`` (the pairwise law plus a per-particle bulk response once the particle's free surface is used up, after Zunker & Kamrin's MDR model, J. Mech. Phys. Solids 183, 2024; computed by :yref:`BulkResponse`, which must be in O.engines). Two spheres in contact must use the same value; walls, facets and boxes are rigid flats for it."))
+		((Real,psiB,0.5,Attr::triggerPostLoad,"$\\psi_b$ [-]: free-surface ratio below which a particle's bulk response starts (``highDensity='bulk'``; MDR's bulk trigger). Must be in (0, 1)."))
 		,
 		createIndex();
 	);
@@ -86,6 +88,8 @@ public:
 		((int,id1,-1,Attr::readonly,"Id of body 1 (smaller id) of the pair, key of the history kept across separation."))
 		((int,id2,-1,Attr::readonly,"Id of body 2 (larger id) of the pair."))
 		((int,frictionModel,0,Attr::readonly,"Tangential model of the pair: 0 = spring, 1 = sliding (see :yref:`ElastoPlasticAdhesiveMat.frictionModel`)."))
+		((Real,bulkForce,0,Attr::readonly,"Repulsive normal force of the bulk response at this contact [N] (:yref:`BulkResponse`; 0 without it), applied on top of :yref:`normalForce<NormShearPhys.normalForce>`."))
+		((Real,bulkStiffness,0,Attr::readonly,"Row-sum bound of the bulk response's stiffness at this contact [N/m] (:yref:`BulkResponse`; used by :yref:`StabilityCheck`)."))
 		((bool,separated,false,Attr::readonly,"True while the bodies are apart and the law keeps this history for a re-contact (the interaction was deleted)."))
 		,
 		createIndex();

@@ -45,7 +45,8 @@ Real StabilityCheck::evaluate()
 		const Real a0 = phys->yielded ? phys->maxContactRadius : phys->contactRadius;
 		const Real k  = std::max(phys->kn, 2 * phys->Estar * a0);
 		if (!(k > 0)) continue;
-		const Real dt = 2 / std::sqrt(coordination * k * w);
+		// the bulk response's row sum already spans all the contacts of its particle: no Z for it
+		const Real dt = 2 / std::sqrt((coordination * k + phys->bulkStiffness) * w);
 		if (dt < best) {
 			best = dt;
 			// the overlap relative to the smaller sphere of the pair (a flat body has no positive refR)
@@ -58,6 +59,7 @@ Real StabilityCheck::evaluate()
 			o << describe(b1) << " against " << describe(b2) << ": overlap " << phys->overlap << " m";
 			if (std::isfinite(r)) o << " = " << phys->overlap / r << " R";
 			o << ", largest contact radius " << a0 << " m, k = " << k << " N/m";
+			if (phys->bulkStiffness > 0) o << ", bulk response " << phys->bulkStiffness << " N/m";
 			which = o.str();
 		}
 	}

@@ -27,7 +27,7 @@ Submodules import ``yade`` lazily, so ``import yade_ext`` is cheap and safe befo
 __version__ = "0.1.0"
 
 #: Names of the energies the contact law reports to ``O.energy`` (besides YADE's ``kinetic``).
-ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation")
+ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation", "bulkStored")
 
 _SUBMODULES = ("analysis", "builders", "compare", "convergence", "studies", "energy", "engines", "loading_path", "materials", "output", "params",
                "plots", "recorders", "regression", "runner", "scenarios", "sweep", "timestep", "packing2d", "plots2d", "dies",

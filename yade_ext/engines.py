@@ -6,6 +6,8 @@
     InteractionOrder           the interactions in space order (multi-threaded steps of large scenes)
     InteractionLoop            Ig2 (ScGeom for sphere-sphere/wall/box/facet),
                                Ip2 (ours-ours and FrictMat-ours), our Law2
+    BulkResponse               the high-density bulk response of materials with highDensity='bulk'
+                               (cpp/BulkResponse.hpp; does nothing without such a material)
     ElastoPlasticAdhesiveFaultCheck   turns a fault found inside the loop into an exception
     [extra engines: recorders, loading-element controllers...]
     NewtonIntegrator           damping 0 (YADE's default 0.2 would damp the shock), no gravity
@@ -15,6 +17,7 @@ interaction loop and the fault check (``stability_check``).
 """
 LAW_LABEL = "contactLaw"
 INTEGRATOR_LABEL = "newton"
+BULK_LABEL = "bulkResponse"
 
 
 def geometry_functors():
@@ -63,7 +66,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     if not damping >= 0:
         raise ValueError(f"damping={damping} must be >= 0")
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
-    from yade.wrapper import InteractionOrder, ThreadBudget
+    from yade.wrapper import BulkResponse, InteractionOrder, ThreadBudget
     engines = [
         # fewer threads than requested when the scene is too small for them to pay (cpp/ThreadBudget.hpp)
         ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else dict(minBodiesPerThread=min_bodies_per_thread))),
@@ -75,6 +78,8 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         # (cpp/InteractionOrder.hpp)
         InteractionOrder(label="interactionOrder"),
         InteractionLoop(geoms, physs, laws),
+        # per-particle bulk response (ElastoPlasticAdhesiveMat.highDensity='bulk'); a no-op without it
+        BulkResponse(label=BULK_LABEL),
     ]
     if stability_check is not None:
         engines.append(stability_check)

@@ -1,0 +1,235 @@
+#include "BulkResponse.hpp"
+#include "BulkResponseFormulas.hpp"
+#include "ElastoPlasticAdhesive.hpp"
+#include <core/Scene.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <pkg/dem/ScGeom.hpp>
+#include <cmath>
+#include <sstream>
+
+namespace yade {
+
+YADE_PLUGIN((BulkResponse));
+CREATE_LOGGER(BulkResponse);
+
+namespace {
+	//! The material of a body if it is a sphere with the bulk option, else nullptr.
+	const ElastoPlasticAdhesiveMat* bulkMaterial(const Body& b)
+	{
+		if (!dynamic_cast<const Sphere*>(b.shape.get())) return nullptr;
+		const auto* m = dynamic_cast<const ElastoPlasticAdhesiveMat*>(b.material.get());
+		return (m && m->highDensity == "bulk") ? m : nullptr;
+	}
+
+	Real sphereRadius(const Body& b)
+	{
+		const auto* s = dynamic_cast<const Sphere*>(b.shape.get());
+		return s ? s->radius : 0;
+	}
+}
+
+boost::python::list BulkResponse::toList(const std::vector<Real>& v)
+{
+	boost::python::list l;
+	for (const Real x : v)
+		l.append(x);
+	return l;
+}
+
+bool BulkResponse::anyBulkMaterial() const
+{
+	for (const auto& m : scene->materials) {
+		const auto* e = dynamic_cast<const ElastoPlasticAdhesiveMat*>(m.get());
+		if (e && e->highDensity == "bulk") return true;
+	}
+	return false;
+}
+
+// The contacts whose sides take part: for each, the plane of each bulk sphere's side.
+void BulkResponse::gather()
+{
+	const size_t nb = scene->bodies->size();
+	sides.clear();
+	contacts.clear();
+	if (sidesOfBody.size() < nb) sidesOfBody.resize(nb);
+	for (auto& v : sidesOfBody)
+		v.clear();
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		auto* phys = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
+		auto* geom = dynamic_cast<ScGeom*>(I->geom.get());
+		if (!phys || !geom || !phys->valid) continue;
+		phys->bulkForce     = 0;
+		phys->bulkStiffness = 0;
+		const Body* b[2] = { Body::byId(I->getId1(), scene).get(), Body::byId(I->getId2(), scene).get() };
+		if (!b[0] || !b[1]) continue;
+		const ElastoPlasticAdhesiveMat* m[2] = { bulkMaterial(*b[0]), bulkMaterial(*b[1]) };
+		if (!m[0] && !m[1]) continue;
+		const Real R[2]  = { sphereRadius(*b[0]), sphereRadius(*b[1]) };
+		const Real h     = geom->penetrationDepth;
+		Contact    c     = { I.get(), { -1, -1 }, { R[0] == 0, R[1] == 0 } };
+		const bool pair  = R[0] > 0 && R[1] > 0;
+		const Real d     = R[0] + R[1] - h; // centre distance of a sphere pair
+		for (int k = 0; k < 2; ++k) {
+			if (!m[k]) continue;
+			const Real Ri = R[k], Rj = R[1 - k];
+			Side       s;
+			s.body = b[k]->id;
+			if (pair) {
+				s.t = ::epa::bulk::radicalPlaneDistance(Ri, Rj, d);
+				s.s = ::epa::bulk::radicalPlaneShare(Ri, Rj, d);
+			} else {
+				s.t = Ri - h; // the flat body's surface
+				s.s = 1;
+			}
+			c.side[k] = static_cast<int>(sides.size());
+			sidesOfBody[s.body].push_back(c.side[k]);
+			sides.push_back(s);
+		}
+		contacts.push_back(c);
+	}
+}
+
+void BulkResponse::updateParticles()
+{
+	const long nb = static_cast<long>(scene->bodies->size());
+	apparentRadius.resize(nb, 0);
+	activated.resize(nb, 0);
+	referenceVolume.resize(nb, 0);
+	capped_.resize(nb, 0);
+	freeSurfaceRatio.assign(nb, 0);
+	geometricVolume.assign(nb, 0);
+	volumetricStrain.assign(nb, 0);
+	pressure.assign(nb, 0);
+	owner.resize(nb);
+	bound.resize(nb, 0);
+	stiffnessRow.assign(nb, 0);
+	const Real pi = ::epa::bulk::pi<Real>();
+	// per body: the planes of its contacts; one thread per body writes only that body's state
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+	for (long id = 0; id < nb; ++id) {
+		const shared_ptr<Body>& b = (*scene->bodies)[id];
+		if (!b) continue;
+		const ElastoPlasticAdhesiveMat* m = bulkMaterial(*b);
+		if (!m) continue;
+		const Real R = sphereRadius(*b);
+		// a new body, or another body under a reused id: a fresh state (after O.load the owner is re-bound)
+		const bool replaced = bound[id] && owner[id].lock() != b; // erased (expired) or another body
+		if (!(apparentRadius[id] > 0) || replaced || apparentRadius[id] < R) {
+			apparentRadius[id]  = R;
+			activated[id]       = 0;
+			referenceVolume[id] = 0;
+		}
+		owner[id] = b;
+		bound[id] = 1;
+		static thread_local std::vector<Real> t;
+		t.clear();
+		for (const int k : sidesOfBody[id])
+			t.push_back(sides[k].t);
+		const Real V   = 4 * pi * R * R * R / 3;
+		Real       rho = apparentRadius[id];
+		if (!activated[id]) {
+			bool capped = false;
+			rho         = ::epa::bulk::apparentRadius(V, rho, growthLimit * R, t.data(), t.size(), &capped);
+			apparentRadius[id] = rho;
+			const auto g       = ::epa::bulk::particleGeometry(rho, t.data(), t.size());
+			if (capped || g.psi() < m->psiB) {
+				activated[id] = 1;
+				// the strain counts from here: V after an exact growth; less if no radius could hold V
+				// (the disjoint-cap geometry's limit, counted in nCapped), so that U starts at 0
+				referenceVolume[id] = std::min(V, g.volume);
+				capped_[id]         = capped;
+			}
+		}
+		const auto g             = ::epa::bulk::particleGeometry(rho, t.data(), t.size());
+		freeSurfaceRatio[id]     = g.psi();
+		geometricVolume[id]      = g.volume;
+		volumetricStrain[id]     = activated[id] ? ::epa::bulk::volumetricStrain(g.volume, referenceVolume[id]) : Real(0);
+		pressure[id]             = ::epa::bulk::bulkModulus(m->young, m->poisson) * volumetricStrain[id];
+		// Gershgorin row of the confined particle's stiffness per unit (A s) of a contact: (kappa / V) sum (A' s')
+		Real As = 0;
+		if (activated[id])
+			for (const int k : sidesOfBody[id])
+				As += ::epa::bulk::cap(rho, sides[k].t).flatArea * std::abs(sides[k].s);
+		stiffnessRow[id] = activated[id] ? ::epa::bulk::bulkModulus(m->young, m->poisson) / referenceVolume[id] * As : Real(0);
+	}
+}
+
+void BulkResponse::applyForces()
+{
+	const long nc = static_cast<long>(contacts.size());
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+	for (long ic = 0; ic < nc; ++ic) {
+		const Contact& c    = contacts[ic];
+		Interaction&   I    = *c.I;
+		auto*          phys = static_cast<ElastoPlasticAdhesivePhys*>(I.phys.get());
+		const auto*    geom = static_cast<const ScGeom*>(I.geom.get());
+		Real           F = 0, k = 0;
+		for (int j = 0; j < 2; ++j) {
+			if (c.side[j] < 0) continue;
+			const Side& s   = sides[c.side[j]];
+			const Real  rho = apparentRadius[s.body];
+			const Real  A   = ::epa::bulk::cap(rho, s.t).flatArea;
+			F += pressure[s.body] * A * s.s;
+			k += stiffnessRow[s.body] * A * std::abs(s.s);
+		}
+		phys->bulkForce     = F;
+		phys->bulkStiffness = k;
+		if (F == 0) continue;
+		const Vector3r f = F * geom->normal; // on body 2, away from body 1
+		scene->forces.addForce(I.getId2(), f);
+		scene->forces.addForce(I.getId1(), -f);
+		// a sphere's force is central; a flat body takes the torque of the force at the contact point
+		for (int j = 0; j < 2; ++j) {
+			if (!c.flat[j]) continue;
+			const Body::id_t id  = j == 0 ? I.getId1() : I.getId2();
+			const Vector3r   arm = geom->contactPoint - Body::byId(id, scene)->state->pos;
+			scene->forces.addTorque(id, arm.cross(j == 0 ? Vector3r(-f) : f));
+		}
+	}
+}
+
+void BulkResponse::action()
+{
+	if (!(growthLimit > 1)) throw std::invalid_argument("BulkResponse.growthLimit=" + std::to_string(double(growthLimit)) + " must be > 1");
+	if (!anyBulkMaterial()) return;
+	gather();
+	updateParticles();
+	applyForces();
+	// sums in body order (reproducible whatever the threads)
+	const long nb = static_cast<long>(apparentRadius.size());
+	const Real pi = ::epa::bulk::pi<Real>();
+	Real       U = 0, growth = 0;
+	int        nAct = 0, nPart = 0, nCap = 0;
+	for (long id = 0; id < nb; ++id) {
+		const shared_ptr<Body>& b = (*scene->bodies)[id];
+		if (!b || !bulkMaterial(*b)) continue;
+		const auto* m = bulkMaterial(*b);
+		const Real  R = sphereRadius(*b);
+		U += ::epa::bulk::bulkModulus(m->young, m->poisson) * referenceVolume[id] * volumetricStrain[id] * volumetricStrain[id] / 2;
+		growth = std::max(growth, apparentRadius[id] / R - 1);
+		nAct += activated[id];
+		nCap += capped_[id];
+		++nPart;
+	}
+	stored        = U;
+	largestGrowth = growth;
+	nActivated    = nAct;
+	nParticles    = nPart;
+	nCapped       = nCap;
+	if (scene->trackEnergy) scene->energy->add(U, "bulkStored", energyIx, /*reset every step*/ true);
+	for (const Real p : pressure) {
+		if (!std::isfinite(p)) {
+			std::ostringstream o;
+			o << "BulkResponse: non-finite bulk pressure at step " << scene->iter;
+			ElastoPlasticAdhesiveFaultCheck::report(o.str());
+			break;
+		}
+	}
+}
+
+} // namespace yade

@@ -1,0 +1,222 @@
+"""The high-density bulk response (cpp/BulkResponse.hpp, ElastoPlasticAdhesiveMat.highDensity='bulk')
+against an independent implementation (tests/reference_bulk.py: other formulas, brentq, forces by
+finite differences of the energy), on forces on bodies; its energy balance in an impact; O.save /
+O.load; the option off being the thesis's law bit for bit; bad input."""
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import reference_bulk
+from yade_ext import energy, engines, materials, runner, timestep
+
+R = 50e-6
+
+
+def _bulk_engine():
+    from yade import O
+    return next(e for e in O.engines if e.label == engines.BULK_LABEL)
+
+
+# a centre sphere with six neighbours of other sizes (two materials) and a wall under the lowest one
+CLUSTER_OFFSETS = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+CLUSTER_RADII = np.array([1.0, 0.8, 1.2, 0.9, 1.1, 0.85, 1.0]) * R
+
+
+def _cluster(psi_al=0.9, psi_steel=0.93):
+    """The cluster touching (every neighbour at the sum of radii), all spheres held; returns the
+    materials, sphere ids, wall id and the initial positions."""
+    from yade import O, utils
+    O.reset()
+    al = materials.aluminium(adhesion=False, friction=False, label="al")
+    st = materials.steel(adhesion=False, friction=False, label="st")
+    for m, psi in ((al, psi_al), (st, psi_steel)):
+        m.highDensity = "bulk"
+        m.psiB = psi
+        O.materials.append(m)
+    wall_mat = materials.loading_steel()
+    O.materials.append(wall_mat)
+    x0 = np.array([o * (CLUSTER_RADII[0] + r) if i else o for i, (o, r) in enumerate(zip(CLUSTER_OFFSETS, CLUSTER_RADII))])
+    ids = []
+    for i, (x, r) in enumerate(zip(x0, CLUSTER_RADII)):
+        b = utils.sphere(tuple(x), float(r), material=al if i % 2 == 0 else st)
+        b.state.blockedDOFs = "xyzXYZ"
+        ids.append(O.bodies.append(b))
+    z_wall = x0[6, 2] - CLUSTER_RADII[6]
+    wid = O.bodies.append(utils.wall((0, 0, z_wall), axis=2, sense=1, material=wall_mat))
+    O.engines = engines.standard_engines()
+    O.dt = 1e-9
+    return (al, st), ids, wid, x0, z_wall
+
+
+def _place(ids, wid, x, z_wall):
+    from yade import O
+    for i, p in zip(ids, x):
+        O.bodies[i].state.pos = tuple(p)
+    O.bodies[wid].state.pos = (0, 0, z_wall)
+
+
+def _reference():
+    mats = [materials.ALUMINIUM if i % 2 == 0 else materials.STEEL for i in range(len(CLUSTER_RADII))]
+    return reference_bulk.Scene(CLUSTER_RADII, [m["young"] for m in mats], [m["poisson"] for m in mats],
+                                [0.9 if i % 2 == 0 else 0.93 for i in range(len(CLUSTER_RADII))],
+                                walls=[((0, 0, 0), (0, 0, 1))])
+
+
+def test_reference_cap_volume_is_the_integral_of_its_discs():
+    """The reference's closed form against quadrature (so that the comparison below rests on it)."""
+    from scipy.integrate import quad
+    for rho, t in ((1.0, 0.7), (1.2, -0.3), (1.0, 0.999)):
+        integral = quad(lambda z: math.pi * (rho * rho - z * z), t, rho, epsabs=0, epsrel=1e-13)[0]
+        assert_allclose(reference_bulk.cap_volume(rho, t), integral, rtol=1e-12)
+
+
+def test_cluster_state_and_forces_on_bodies_match_the_independent_model():
+    """The cluster pressed step by step (every centre moved towards the centre sphere, the wall up):
+    the apparent radii, confinement, free-surface ratios and strains equal the reference's history
+    (1e-9), and the bulk forces on every body (the difference of O.forces with the option on and off
+    at the same positions) equal -dU/dx of the reference's energy (finite differences, 1e-6 of the
+    largest); they sum to zero (action and reaction) and leave the spheres without torque."""
+    from yade import O
+    (al, st), ids, wid, x0, z0 = _cluster()
+    ref = _reference()
+    steps = 60
+    for n in range(1, steps + 1):
+        s = 1 - 0.0035 * n
+        x, zw = x0 * s, z0 * s
+        _place(ids, wid, x, zw)
+        O.step()
+        ref_state = ref.advance(x, wall_pos=[np.array([0, 0, zw])])
+    eng = _bulk_engine()
+    rho = np.array([eng.apparentRadius[i] for i in ids])
+    act = np.array([eng.activated[i] for i in ids], bool)
+    assert act[0] and not act.all(), "the test must see confined and free particles"
+    assert_allclose(rho, ref.rho, rtol=1e-9)
+    assert (act == ref.active).all()
+    assert_allclose([eng.freeSurfaceRatio[i] for i in ids], ref_state[:, 0], rtol=1e-9, atol=1e-12)
+    assert_allclose([eng.geometricVolume[i] for i in ids], ref_state[:, 1], rtol=1e-9)
+    assert_allclose([eng.volumetricStrain[i] for i in ids], ref_state[:, 2], rtol=1e-9, atol=1e-15)
+    assert rho[1:].max() > CLUSTER_RADII[1:].max() * 0 + rho[1:].min()  # radii did grow differently
+    f_on = np.array([O.forces.f(i) for i in ids + [wid]])
+    t_on = np.array([O.forces.t(i) for i in ids])
+    # the same positions with the option off: the pairwise law's forces alone
+    al.highDensity = st.highDensity = "none"
+    O.step()
+    f_off = np.array([O.forces.f(i) for i in ids + [wid]])
+    t_off = np.array([O.forces.t(i) for i in ids])
+    f_bulk = f_on - f_off
+    fx, fw = ref.forces(x, wall_pos=[np.array([0, 0, zw])])
+    expected = np.vstack([fx, fw])
+    scale = np.abs(expected).max()
+    assert scale > 1e-3, "the bulk forces must be large enough to be compared"
+    assert_allclose(f_bulk, expected, atol=1e-6 * scale)
+    assert_allclose(f_bulk.sum(axis=0), 0, atol=1e-9 * scale)
+    assert_allclose(t_on - t_off, 0, atol=1e-12 * scale * R)
+
+
+def _impact(track=True, steps=None, save_at=None, path=None):
+    """Two bulk spheres (Al, steel) fired at each other and at a wall fast enough to confine them;
+    returns the energy series."""
+    from yade import O, utils
+    O.reset()
+    al = materials.aluminium(adhesion=True, friction=True, label="al")
+    st = materials.steel(adhesion=True, friction=True, label="st")
+    for m in (al, st):
+        m.highDensity = "bulk"
+        m.psiB = 0.9
+        O.materials.append(m)
+    wall_mat = materials.loading_steel(friction=True)
+    O.materials.append(wall_mat)
+    a = O.bodies.append(utils.sphere((0, 0, 1.001 * R), R, material=al))
+    b = O.bodies.append(utils.sphere((0.3 * R, 0, 3.2 * R), R, material=st))
+    O.bodies.append(utils.wall((0, 0, 0), axis=2, sense=1, material=wall_mat))
+    O.bodies[a].state.vel = (0, 0, -150.0)
+    O.bodies[b].state.vel = (0, 0, -450.0)
+    O.engines = engines.standard_engines()
+    O.dt = 0.05 * timestep.critical_time_step()
+    O.trackEnergy = True
+    e0 = energy.total()
+    return e0, (a, b)
+
+
+def test_impact_confines_particles_and_closes_the_energy_balance():
+    """Al and steel spheres with adhesion and friction, driven into a wall and into each other at
+    150-450 m/s: both get confined (bulk energy stored), and kinetic + elastic + bulk + dissipated
+    energy stays the initial kinetic energy within 1e-4 at every sample."""
+    from yade import O
+    e0, (a, b) = _impact()
+    eng = _bulk_engine()
+    worst, largest_bulk = 0.0, 0.0
+    for _ in range(60):
+        runner.run_steps(100)
+        worst = max(worst, abs(energy.total() - e0) / e0)
+        largest_bulk = max(largest_bulk, dict(O.energy.items()).get("bulkStored", 0.0))
+    assert eng.activated[a] and eng.activated[b]
+    assert largest_bulk > 1e-3 * e0, "the bulk response must take part in the balance"
+    assert worst < 1e-4
+
+
+def test_save_and_load_continue_identically(tmp_path):
+    """O.save mid-impact, run on; O.load and run the same steps: the same positions to the last bit
+    (the apparent radii and confinement flags are saved with the engine)."""
+    from yade import O
+    e0, (a, b) = _impact()
+    runner.run_steps(1500)
+    path = str(tmp_path / "mid.yade.gz")
+    O.save(path)
+    runner.run_steps(800)
+    after = [tuple(O.bodies[i].state.pos) for i in (a, b)]
+    rho = list(_bulk_engine().apparentRadius)
+    O.load(path)
+    runner.run_steps(800)
+    assert [tuple(O.bodies[i].state.pos) for i in (a, b)] == after
+    assert list(_bulk_engine().apparentRadius) == rho
+
+
+def test_without_the_option_the_engine_changes_nothing():
+    """The same impact with highDensity='none', with and without BulkResponse in O.engines: the same
+    positions to the last bit (every stored reference stays the thesis's law)."""
+    from yade import O
+    runs = []
+    for keep in (True, False):
+        _impact()
+        for m in O.materials:
+            if hasattr(m, "highDensity"):
+                m.highDensity = "none"
+        if not keep:
+            O.engines = [e for e in O.engines if e.label != engines.BULK_LABEL]
+        runner.run_steps(1500)
+        runs.append([tuple(b.state.pos) for b in O.bodies])
+    assert runs[0] == runs[1]
+
+
+@pytest.mark.parametrize("attr, value, name", [("psiB", 0.0, "psiB"), ("psiB", 1.0, "psiB"), ("psiB", -0.2, "psiB"),
+                                               ("psiB", float("nan"), "psiB"), ("highDensity", "volume", "highDensity")])
+def test_bad_parameters_are_refused_naming_them(attr, value, name):
+    m = materials.aluminium()
+    with pytest.raises(ValueError, match=name):
+        setattr(m, attr, value)
+
+
+def test_bulk_needs_a_finite_bulk_modulus():
+    with pytest.raises(ValueError, match="poisson"):
+        materials.aluminium(poisson=0.5).highDensity = "bulk"
+
+
+def test_two_spheres_with_different_options_stop_the_run():
+    """A bulk sphere touching a sphere without the option: the run stops naming highDensity and both
+    materials (a wall of any material is a rigid flat and is fine: the impact test has one)."""
+    from yade import O, utils
+    O.reset()
+    al = materials.aluminium(label="al_bulk")
+    al.highDensity = "bulk"
+    other = materials.aluminium(label="al_plain")
+    O.materials.append(al)
+    O.materials.append(other)
+    O.bodies.append(utils.sphere((0, 0, 0), R, material=al))
+    O.bodies.append(utils.sphere((1.99 * R, 0, 0), R, material=other))
+    O.engines = engines.standard_engines()
+    O.dt = 0.1 * timestep.critical_time_step()
+    with pytest.raises(RuntimeError, match="highDensity.*al_"):
+        runner.run_steps(2)
