@@ -33,11 +33,12 @@ for case in "${cases[@]}"; do
     rm -rf "$run"; mkdir -p "$run"
     cmd="../../../bin/lmp -nocite -var datadir ../../../benchmarks/lammps_mdr/ -in ../../../$input"
     log "$case: running in $run: $cmd"
+    started="$(date -u +%Y-%m-%dT%H:%M:%S+00:00)"
     start=$(date +%s.%N)
     (cd "$run" && nice -n 10 $cmd > screen.txt 2>&1) || { log "$case: LAMMPS failed:"; tail -5 "$run/screen.txt" >&2; exit 1; }
     end=$(date +%s.%N)
     wall=$(/usr/bin/python3 -c "print(round($end - $start, 2))")
     log "$case: done in $wall s; extracting into reference_data/lammps_mdr/$case"
     /usr/bin/python3 -m yade_ext.peers.lammps_mdr extract "$case" "$run" "reference_data/lammps_mdr/$case" \
-        --input "$input" --command "cd $run && nice -n 10 $cmd" --wall-time "$wall"
+        --input "$input" --command "cd $run && nice -n 10 $cmd" --wall-time "$wall" --date "$started"
 done

@@ -16,7 +16,7 @@ Two scenes of LAMMPS's own MDR examples (``examples/granular/in.triaxial.compact
 Command line (what tools/make_lammps_reference.sh calls)::
 
     python3 -m yade_ext.peers.lammps_mdr make-data benchmarks/lammps_mdr
-    python3 -m yade_ext.peers.lammps_mdr extract CASE RUN_DIR OUT_DIR --input IN --command CMD --wall-time S
+    python3 -m yade_ext.peers.lammps_mdr extract CASE RUN_DIR OUT_DIR --input IN --command CMD --wall-time S [--date D]
 
 Sign convention of the stored forces: the force a wall exerts on the particles along the wall's
 inward normal, so compression is positive.
@@ -327,8 +327,8 @@ def load_reference(case_dir):
 # Extraction of the stored curves from a finished run directory
 
 #: Every how many rows of the run's print file (one row per 10 steps) the stored
-#: force_displacement.csv keeps: every 50 steps (5e-5 s) of the triaxial run, every 20 steps (8e-5 s)
-#: of the tableting run. The summaries are computed from every row.
+#: force_displacement.csv keeps: the steps that are multiples of 50 (5e-5 s) in the triaxial run, of 20
+#: (8e-5 s) in the tableting run, and each stage's last row. The summaries use every row.
 STORE_STRIDE = {"triaxial12": 5, "tableting200": 2}
 
 
@@ -377,12 +377,15 @@ def extract_case(case, run_dir, out_dir, input_path, command, wall_time, date=No
         old.unlink()
     blocks = parse_log(run_dir / "log.lammps")
     series = parse_print(run_dir / f"{case}.series")
+    # fix print writes a row at the set-up of every run too: the second row of a step (same state,
+    # the next stage's label) is dropped
+    dup = np.r_[False, np.diff(series["step"]) == 0]
+    series = {k: v[~dup] for k, v in series.items()}
     frames = parse_dump(run_dir / f"{case}.dump")
     log_text = (run_dir / "log.lammps").read_text(errors="replace")
     version = log_text.splitlines()[0].strip() if log_text else ""
     stride = STORE_STRIDE[case]
-    keep_rows = np.zeros(len(series["step"]), bool)
-    keep_rows[::stride] = True
+    keep_rows = series["step"] % (10 * stride) == 0
     keep_rows[-1] = True
     if "phase" in series:       # the last row of each stage too
         keep_rows[np.flatnonzero(np.diff(series["phase"]) != 0)] = True
@@ -505,6 +508,10 @@ def _summary_tableting200(s):
     out["mean_R_over_Ro_at_peak"] = float(s["RRo_ave"][comp][k])
     out["min_psi_at_peak"] = float(s["psi_min"][comp][k])
     out["n_bulk_at_peak"] = int(s["n_bulk"][comp][k])
+    first = np.flatnonzero(s["n_bulk"][comp] > 0)
+    out["first_bulk_rel_density"] = float(rho[first[0]]) if len(first) else None
+    out["upper_punch_disp_at_first_contact_m"] = float(s["disp_upper"][comp][np.flatnonzero(F > 0)[0]])
+    out["upper_punch_disp_at_release_m"] = float(s["disp_upper"][comp][np.flatnonzero(F > 0)[-1]])
     out["final_atoms"] = int(s["atoms"][-1])
     return out
 
@@ -523,11 +530,13 @@ def main(argv=None):
     b.add_argument("--input", required=True)
     b.add_argument("--command", required=True)
     b.add_argument("--wall-time", type=float, required=True)
+    b.add_argument("--date", help="when the run started (ISO 8601; default: now)")
     args = ap.parse_args(argv)
     if args.cmd == "make-data":
         make_data(args.directory)
     else:
-        summary = extract_case(args.case, args.run_dir, args.out_dir, args.input, args.command, args.wall_time)
+        summary = extract_case(args.case, args.run_dir, args.out_dir, args.input, args.command, args.wall_time,
+                               date=args.date)
         print(json.dumps(summary, indent=2))
 
 
