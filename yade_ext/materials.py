@@ -17,6 +17,16 @@ FRICTION_MODELS = ("spring", "sliding")
 
 ALUMINIUM = dict(density=2700.0, yieldStress=146e6, young=70e9, poisson=0.30)
 STEEL = dict(density=7800.0, yieldStress=400e6, young=210e9, poisson=0.35)
+#: Water-atomised iron powder (the powder of industrial HVC: Höganäs ASC100.29-type, sponge-free
+#: annealed iron). The solid of the particles is nearly pure iron, so the solid's values are pure
+#: iron's: density 7874 kg/m^3 (CRC Handbook of Chemistry and Physics), which makes parts of 7.4-7.7
+#: g/cm^3 relative densities 0.94-0.98; E = 211 GPa and nu = 0.29 (pure iron, CRC / ASM Handbook
+#: vol. 2). The yield stress is the uncertain one: 150 MPa is the 0.2 % proof stress of annealed
+#: commercially pure iron (ASM Handbook vol. 1 gives 130-170 MPa; an annealed powder particle is of
+#: that kind, its cold work removed by the powder makers' hydrogen anneal), not a measurement on the
+#: powder (nanoindentation of the particles would give it). Adhesion and friction are the thesis's
+#: values (no measured work of adhesion for oxidised iron surfaces is known to us).
+IRON = dict(density=7874.0, yieldStress=150e6, young=211e9, poisson=0.29)
 #: Loading elements (hammer, piston, relaxation assists) are steel "with a high yield stress" so
 #: that they deform only elastically (thesis 4.2; contact-law.md). 1 TPa puts the first yield of a
 #: steel-steel contact at h_y ~ 3e4 R0, i.e. never: no special case in the law is needed.
@@ -52,6 +62,12 @@ def aluminium(adhesion=True, friction=True, label="aluminium", work_of_adhesion=
 def steel(adhesion=True, friction=True, label="steel", work_of_adhesion=None, mu=None, c2=THESIS_C2, friction_model="spring", **overrides):
     """Steel particles: 7800 kg/m^3, sigma_y 400 MPa, E 210 GPa, nu 0.35; w = 0.5 J/m^2, mu = 0.1."""
     return _make(STEEL, adhesion, friction, label, work_of_adhesion, mu, c2, friction_model, **overrides)
+
+
+def iron(adhesion=True, friction=True, label="iron", work_of_adhesion=None, mu=None, c2=THESIS_C2, friction_model="spring", **overrides):
+    """Water-atomised iron particles (:data:`IRON`, where each value comes from): 7874 kg/m^3,
+    sigma_y 150 MPa, E 211 GPa, nu 0.29; w = 0.5 J/m^2, mu = 0.1."""
+    return _make(IRON, adhesion, friction, label, work_of_adhesion, mu, c2, friction_model, **overrides)
 
 
 def loading_steel(label="loading_steel", friction=False, mu=None, friction_model="spring"):

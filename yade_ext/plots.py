@@ -216,3 +216,30 @@ def timestep_study(path, results, deviations, best):
     ax1.legend(fontsize=6)
     ax2.legend(fontsize=8)
     save(fig, path)
+
+
+def bulk_cell_curves(path, rows):
+    """The periodic-cell check of the high-density model (scripts/bulk_cell.py): (a) the stress against
+    the relative density, with and without the bulk response; (b) the solid volume each run keeps:
+    the apparent volume of the bulk model, and for the pairwise law the particles' volume less what
+    its overlaps count twice."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for name, s in rows:
+        c = s.get("curve")
+        if not c:
+            continue
+        d = np.asarray(c["relative_density"])
+        key = "axial_stress_Pa" if s.get("loading") == "die" else "mean_stress_Pa"
+        style = "-" if s.get("highDensity") == "bulk" else "--"
+        a.plot(d, np.asarray(c[key]) / 1e6, style, label=f"{name} ({'axial' if key.startswith('axial') else 'mean'})")
+        kept = np.asarray(c["apparent_volume"]) if "apparent_volume" in c else 1 - np.asarray(c["counted_twice"])
+        b.plot(d, kept, style, label=name)
+    a.set_xlabel("relative density D")
+    a.set_ylabel("stress [MPa]")
+    a.set_yscale("log")
+    a.legend(fontsize=7)
+    b.set_xlabel("relative density D")
+    b.set_ylabel("solid volume kept / particles' volume")
+    b.axhline(1, color="k", lw=0.5)
+    b.legend(fontsize=7)
+    save(fig, path)
