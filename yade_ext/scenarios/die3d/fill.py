@@ -10,7 +10,7 @@ import numpy as np
 
 from ... import builders, codehash, dies, engines, materials, output, packing3d, runner, timestep
 from .geometry import LOWER_MASK, PARTICLE_MASK, add_die, die_geometry
-from .parameters import check
+from .parameters import DEFAULTS, check
 
 #: The code that decides a settled fill besides its parameters (yade_ext.codehash, relative to the
 #: repository): the fill and die geometry, the materials, packing, engines, integration and time
@@ -24,19 +24,31 @@ FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geome
              "yade_ext/timestep.py", "cpp/*.hpp", "cpp/*.cpp", "tools/yade-config.sh", "tools/yade-patches/*.patch")
 
 
+#: The powder's preset and properties: the packing's kind 'aluminium' (yade_ext.packing3d) is the particles
+#: of the powder, aluminium or iron (``powder``); 'steel' the steel fraction.
+POWDER_PRESETS = {"aluminium": (materials.aluminium, materials.ALUMINIUM), "iron": (materials.iron, materials.IRON)}
+
+
 def _particle_materials(p, elastic=False):
+    """The particles' materials by kind; the compaction's (not the fill's elastic copies) carry the
+    high-density option."""
     kw = dict(adhesion=p.adhesion and not elastic, friction=p.friction)
     extra = dict(yieldStress=materials.LOADING_ELEMENT_YIELD_STRESS) if elastic else {}
-    return {"aluminium": materials.aluminium(label="aluminium" + ("_fill" if elastic else ""), **kw, **extra),
+    make = POWDER_PRESETS[p.powder][0]
+    mats = {"aluminium": make(label=p.powder + ("_fill" if elastic else ""), **kw, **extra),
             "steel": materials.steel(label="steel" + ("_fill" if elastic else ""), **kw, **extra)}
+    if not elastic:
+        for m in mats.values():
+            m.highDensity, m.psiB = p.highDensity, p.psiB
+    return mats
 
 
-def _time_step(radii, kinds, ft):
+def _time_step(radii, kinds, ft, powder="aluminium"):
     """eq. (3.3) over the (radius, material) kinds present, with the REAL materials' yield stress: the
     fill runs with elastic copies of the materials (so timestep.critical_time_step of its scene would
     see their 1e12 Pa yield stress)."""
     import itertools
-    props = {"aluminium": materials.ALUMINIUM, "steel": materials.STEEL}
+    props = {"aluminium": POWDER_PRESETS[powder][1], "steel": materials.STEEL}
     masses = [builders.sphere_mass(r, props[k]["density"]) for r, k in zip(radii, kinds)]
     kset = sorted({(float(r), props[k]["yieldStress"]) for r, k in zip(radii, kinds)})
     pairs = [(min(s1, s2), r1 * r2 / (r1 + r2), materials.THESIS_C2)
@@ -46,7 +58,7 @@ def _time_step(radii, kinds, ft):
 
 
 FILL_KEYS = ("die", "dieStl", "dieMesh", "dieRadius", "dieSegments", "gearTeeth", "gearRootRadius", "gearTipRadius", "nParticles",
-             "radius", "smallFraction", "smallRadiusMin", "steelFraction", "seed", "friction", "wallFriction", "fillGap",
+             "radius", "smallFraction", "smallRadiusMin", "steelFraction", "powder", "seed", "friction", "wallFriction", "fillGap",
              "fillGravity", "fillDamping", "fillTolerance", "fillQuenchChunks", "fillTimestepFactor", "fillMaxSteps")
 
 
@@ -94,7 +106,8 @@ def seed_fill(p, path):
         stored = json.loads(str(z["params"]))
         n = len(z["radii"])
     wanted = json.loads(json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
-    differ = sorted(k for k in FILL_KEYS if stored.get(k) != wanted[k])
+    # a key the file does not record did not exist when it was settled: the fill had its default
+    differ = sorted(k for k in FILL_KEYS if stored.get(k, DEFAULTS[k]) != wanted[k])
     if differ or n != p.nParticles:
         raise ValueError(f"seed_fill: {path} was settled with other fill parameters "
                          f"({', '.join(f'{k}={stored.get(k)!r} not {wanted[k]!r}' for k in differ) or f'{n} particles'})")
@@ -134,7 +147,7 @@ def fill(p, progress=None):
     O.bodies.append(floor)
     ids = _add_particles(centres, radii, kinds, mats)
     O.engines = engines.standard_engines(gravity=(0, 0, -p.fillGravity), damping=p.fillDamping)
-    O.dt = _time_step(radii, kinds, p.fillTimestepFactor)
+    O.dt = _time_step(radii, kinds, p.fillTimestepFactor, p.powder)
     t0 = time.perf_counter()
     chunk = 500
     unb, vmax = float("inf"), float("inf")

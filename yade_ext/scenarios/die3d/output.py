@@ -3,7 +3,20 @@ import numpy as np
 
 from ... import energy, materials, packing3d, paraview
 from . import analysis
+from .fill import POWDER_PRESETS
 from .parameters import DEFAULTS, DENSITY_KEYS
+
+
+def _bulk_summary(p):
+    """The high-density model's state at the end (highDensity='bulk'): confined particles, the largest
+    apparent-radius growth, the particles confined by the geometry's limit (nCapped)."""
+    if p.highDensity != "bulk":
+        return {}
+    from yade import O
+    from ... import engines
+    b = next(e for e in O.engines if e.label == engines.BULK_LABEL)
+    return dict(bulk_confined_fraction=b.nActivated / max(b.nParticles, 1), bulk_largest_growth=b.largestGrowth,
+                bulk_capped=b.nCapped, bulk_stored_J=b.stored)
 
 
 def summarise(p, h, c, info):
@@ -28,7 +41,7 @@ def summarise(p, h, c, info):
     gap = np.array([r["z_upper"] - r["z_lower"] for r in rows])
     inertia = None
     if p.mode == "quasistatic" and len(sel):
-        I = analysis.inertia_number(p.punchSpeed, gap[sel], 2 * p.radius, materials.ALUMINIUM["density"], P[sel])
+        I = analysis.inertia_number(p.punchSpeed, gap[sel], 2 * p.radius, POWDER_PRESETS[p.powder][1]["density"], P[sel])
         inertia = {k: analysis.at_density(Ds, I, k) for k in DENSITY_KEYS}
     at = lambda vals: {k: (analysis.at_density(Ds, vals[sel], k) if len(sel) else None) for k in DENSITY_KEYS}  # noqa: E731
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -87,6 +100,7 @@ def summarise(p, h, c, info):
         phases=phases, completed=not unfinished, unfinished_phases=list(unfinished),
         max_element_overlap_over_radius=float(max(r.get("element_overlap", 0.0) for r in rows)),
         parameters={k: getattr(p, k) for k in DEFAULTS},
+        largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p),
     )
     series = dict(t=t, density=D, upper_force=F_up, lower_force=F_low, die_force=F_die, pressure=P, max_overlap=ov,
                   coordination=Z, phase=phase.astype(str), stroke=np.array([r["stroke"] for r in rows]),

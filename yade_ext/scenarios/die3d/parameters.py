@@ -5,7 +5,8 @@ from ... import params
 
 MODES = ("quasistatic", "impact")
 DIES = ("cylinder", "square", "gear")
-DENSITY_KEYS = ("0.65", "0.70", "0.75", "0.80", "0.85")
+DENSITY_KEYS = ("0.65", "0.70", "0.75", "0.80", "0.85", "0.90", "0.95")
+POWDERS = ("aluminium", "iron")
 
 DEFAULTS = params.Defaults(
     mode="quasistatic",        # 'quasistatic' or 'impact'
@@ -22,6 +23,9 @@ DEFAULTS = params.Defaults(
     smallFraction=0.0,         # fraction of smaller particles (radius uniform in [smallRadiusMin R, R))
     smallRadiusMin=0.75,       # smallest radius of the smaller particles [R]
     steelFraction=0.0,         # fraction of steel particles
+    powder="aluminium",        # material of the other particles: 'aluminium' or 'iron' (materials.IRON: water-atomised iron)
+    highDensity="none",        # 'none' (the thesis's pairwise law) or 'bulk' (cpp/BulkResponse.hpp) for all particles
+    psiB=0.5,                  # psi_b of the bulk response (highDensity='bulk')
     seed=1,                    # random sizes, kinds and lattice jitter of the fill
     friction=True,             # mu = 0.1 between particles
     adhesion=False,            # w = 0.5 J/m^2 between particles
@@ -87,6 +91,9 @@ PARAMETER_RANGES = dict(
     smallFraction=params.fraction(),
     smallRadiusMin=params.interval(0, 1, low_open=True, high_open=True),
     steelFraction=params.fraction(),
+    powder=params.OneOf(*POWDERS),
+    highDensity=params.OneOf("none", "bulk"),
+    psiB=params.interval(0, 1, low_open=True, high_open=True),
     seed=params.non_negative(integer=True),
     friction=params.flag(),
     adhesion=params.flag(),
