@@ -11,7 +11,7 @@ every overlap twice. See yade_ext.scenarios.bulk_cell.DEFAULTS for the parameter
     bin/yade-batch scripts/tables/bulk_cell.table scripts/bulk_cell.py
 
 Writes out/bulk_cell/<description>/: summary.json (densities, stresses, apparent volume, strains,
-the sampled curves), samples.csv; and out/bulk_cell/comparison.{csv,png}, bulk_cell_curves.png.
+the sampled curves), samples.csv, curves.png; and out/bulk_cell/comparison.{csv,png}, bulk_cell_curves.png.
 """
 # smoke: steps=400 samples=4 targetDensity=0.75
 from yade_ext import compare, output, params, plots
@@ -22,6 +22,7 @@ rows, summary = bulk_cell.run(p)
 with output.RunDirectory("bulk_cell", p.description) as run:
     run.write_json("summary.json", summary)
     run.write_rows("samples.csv", rows)
+    plots.bulk_cell_curves(run.path / "curves.png", [(p.description, summary)])
 compare.update("bulk_cell", [("final_mean_stress_Pa", "mean stress at the end [Pa]", 1.0),
                              ("final_axial_stress_Pa", "axial stress at the end [Pa]", 1.0),
                              ("counted_twice", "volume counted twice by the overlaps [-]", 1.0)],

@@ -26,7 +26,7 @@ Submodules import ``yade`` lazily, so ``import yade_ext`` is cheap and safe befo
 
 __version__ = "0.1.0"
 
-#: Names of the energies the contact law reports to ``O.energy`` (besides YADE's ``kinetic``).
+#: Names of the energies the contact law and the bulk response (``bulkStored``) report to ``O.energy`` (besides YADE's ``kinetic``).
 ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "frictionDissipation", "bulkStored")
 
 _SUBMODULES = ("analysis", "builders", "compare", "convergence", "studies", "energy", "engines", "loading_path", "materials", "output", "params",
