@@ -1,6 +1,7 @@
 #include "BulkResponse.hpp"
 #include "BulkResponseFormulas.hpp"
 #include "ElastoPlasticAdhesive.hpp"
+#include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
 #include <pkg/dem/ScGeom.hpp>
@@ -197,12 +198,18 @@ void BulkResponse::action()
 {
 	if (!(growthLimit > 1)) throw std::invalid_argument("BulkResponse.growthLimit=" + std::to_string(double(growthLimit)) + " must be > 1");
 	if (!anyBulkMaterial()) return;
+	// the bulk response needs this step's overlaps: an InteractionLoop must have run before it
+	bool loopBefore = false;
+	for (const auto& e : scene->engines) {
+		if (e.get() == this) break;
+		if (dynamic_cast<const InteractionLoop*>(e.get())) loopBefore = true;
+	}
+	if (!loopBefore) throw std::invalid_argument("BulkResponse must come after InteractionLoop in O.engines (it needs this step's overlaps)");
 	gather();
 	updateParticles();
 	applyForces();
 	// sums in body order (reproducible whatever the threads)
 	const long nb = static_cast<long>(apparentRadius.size());
-	const Real pi = ::epa::bulk::pi<Real>();
 	Real       U = 0, growth = 0;
 	int        nAct = 0, nPart = 0, nCap = 0;
 	for (long id = 0; id < nb; ++id) {

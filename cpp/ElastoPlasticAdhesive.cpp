@@ -2,6 +2,7 @@
 *  yade_ext — elasto-plastic adhesive contact law (see the .hpp)        *
 *************************************************************************/
 #include "ElastoPlasticAdhesive.hpp"
+#include "BulkResponse.hpp"
 #include <core/InteractionLoop.hpp>
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -110,6 +111,22 @@ namespace {
 	bool bothSpheres(const Interaction& I, Scene* scene)
 	{
 		return std::isfinite(bodyRadius(Body::byId(I.getId1(), scene))) && std::isfinite(bodyRadius(Body::byId(I.getId2(), scene)));
+	}
+
+	//! A material with the bulk option in a scene without a BulkResponse engine would silently be the
+	//! pairwise law alone: the contact is invalid and the run stops saying what to add.
+	bool reportMissingBulkEngine(ElastoPlasticAdhesivePhys& phys, const Interaction& I, Scene* scene, const Material& m)
+	{
+		const auto* own = dynamic_cast<const ElastoPlasticAdhesiveMat*>(&m);
+		if (!own || own->highDensity != "bulk") return false;
+		for (const auto& e : scene->engines)
+			if (dynamic_cast<const BulkResponse*>(e.get())) return false;
+		std::ostringstream o;
+		o << "ElastoPlasticAdhesive: material " << materialName(m) << " has highDensity='bulk' but O.engines has no BulkResponse (contact of bodies "
+		  << I.getId1() << " and " << I.getId2() << "): add BulkResponse() right after InteractionLoop (yade_ext.engines.standard_engines does)";
+		phys.valid = false;
+		ElastoPlasticAdhesiveFaultCheck::report(o.str());
+		return true;
 	}
 
 	// Common to both Ip2: fill the pair constants of a new phys.
@@ -222,6 +239,7 @@ void Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesive
 	                    + ": two spheres in contact must use the same high-density model (set it on both materials, or make a loading "
 	                      "element a wall, box or facet, which is a rigid flat for it)"))
 		return;
+	if (reportMissingBulkEngine(*phys, *I, scene, *a) || reportMissingBulkEngine(*phys, *I, scene, *b)) return;
 	setPairConstants(
 	        *phys, *I, scene, *a, *b, a->yieldStress, b->yieldStress, a->workOfAdhesion, b->workOfAdhesion, a->c2, b->c2, frictionModelCode(*a));
 }
@@ -253,6 +271,7 @@ void Ip2_FrictMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys::go(
 		                                                 "same high-density model"))
 			return;
 	}
+	if (reportMissingBulkEngine(*phys, *I, scene, *m1) || reportMissingBulkEngine(*phys, *I, scene, *m2)) return;
 	// A plain FrictMat never yields and is not adhesive.
 	setPairConstants(
 	        *phys,
