@@ -68,6 +68,8 @@ def test_triaxial_forces_compressive_and_first_contact_is_geometric(triaxial_run
     first = summary.triaxial(s)["first_contact_disp_m"]
     assert gap <= first < gap + 10 * 5e-5 + 1e-12
     assert residual < 1e-9 * scale             # walls' and particles' forces balance (bulk forces too)
+    # for E/Y = 20 our law's yield overlap is above R0 (formulas): no contact ever yields
+    assert s["contacts"].max() > 20 and s["contacts_yielded"].max() == 0
 
 
 def test_triaxial_bulk_changes_nothing_until_a_particle_is_confined(triaxial_runs):

@@ -143,6 +143,10 @@ def _common(h, row, psi_b, t):
     row["V_solid"] = h["solid_volume"]
     mx, nc = StateArrays.contactStats(ids, list(h["radii"]))
     row["max_overlap_over_R"], row["particle_contacts"] = mx, nc
+    # contacts (with walls too) and how many of them have ever loaded plastically (our law's branch 2)
+    real = [I.phys for I in O.interactions if I.isReal]
+    row["contacts"] = len(real)
+    row["contacts_yielded"] = sum(1 for ph in real if ph.yielded)
     return rr, psi, act, pres
 
 
