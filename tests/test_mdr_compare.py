@@ -156,6 +156,8 @@ def test_table_has_the_four_rows():
     assert sorted((r.case, r.highDensity) for r in rows.values()) == sorted(
         (c, hd) for c in ("triaxial12", "tableting200") for hd in ("bulk", "none"))
     assert all(r.endTime == 0 and r.stroke == 0 for r in rows.values())       # full runs
+    probe = params.table_rows(ROOT / "scripts" / "tables" / "mdr_compare_rotations.table", run.DEFAULTS)
+    assert [(r.case, r.highDensity, r.blockRotations) for r in probe.values()] == [("tableting200", "bulk", True)]
 
 
 def test_single_contact_formulas():

@@ -1,7 +1,7 @@
 """Side-by-side figures of YADE runs (ours) against LAMMPS's stored mdr curves.
 
 ``figure(path, case, runs)``: ``runs`` is a list of (label, series) of our runs (series: the columns of
-:mod:`.run`); LAMMPS's curve is drawn in black under them. Triaxial: mean wall force against the wall
+:mod:`yade_ext.peers.yade_mdr.run`); LAMMPS's curve is drawn in black under them. Triaxial: mean wall force against the wall
 displacement and against the relative density, and the particle state (R/Ro, psi min); tableting:
 upper punch force against time and against the relative density, the bottom and die forces while
 pressing, and the particle state."""
