@@ -76,11 +76,13 @@ void BulkResponse::gather()
 			const Real Ri = R[k], Rj = R[1 - k];
 			Side       s;
 			s.body = b[k]->id;
+			// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
+			s.lawArea = ::epa::bulk::pi<Real>() * phys->contactRadius * phys->contactRadius;
 			if (pair) {
-				s.t = ::epa::bulk::radicalPlaneDistance(Ri, Rj, d);
+				s.c = Ri - ::epa::bulk::radicalPlaneDistance(Ri, Rj, d);
 				s.s = ::epa::bulk::radicalPlaneShare(Ri, Rj, d);
 			} else {
-				s.t = Ri - h; // the flat body's surface
+				s.c = h; // the flat body's surface
 				s.s = 1;
 			}
 			c.side[k] = static_cast<int>(sides.size());
@@ -127,8 +129,11 @@ void BulkResponse::updateParticles()
 		bound[id] = 1;
 		static thread_local std::vector<Real> t;
 		t.clear();
-		for (const int k : sidesOfBody[id])
-			t.push_back(sides[k].t);
+		Real lawArea = 0;
+		for (const int k : sidesOfBody[id]) {
+			t.push_back(sides[k].c);
+			lawArea += sides[k].lawArea;
+		}
 		const Real V   = 4 * pi * R * R * R / 3;
 		Real       rho = apparentRadius[id];
 		if (!activated[id]) {
@@ -136,7 +141,7 @@ void BulkResponse::updateParticles()
 			rho         = ::epa::bulk::apparentRadius(V, rho, growthLimit * R, t.data(), t.size(), &capped);
 			apparentRadius[id] = rho;
 			const auto g       = ::epa::bulk::particleGeometry(rho, t.data(), t.size());
-			if (capped || g.psi() < m->psiB) {
+			if (capped || ::epa::bulk::freeSurfaceRatio(g.freeArea, lawArea) < m->psiB) {
 				activated[id] = 1;
 				// the strain counts from here: V after an exact growth; less if no radius could hold V
 				// (the disjoint-cap geometry's limit, counted in nCapped), so that U starts at 0
@@ -145,7 +150,7 @@ void BulkResponse::updateParticles()
 			}
 		}
 		const auto g             = ::epa::bulk::particleGeometry(rho, t.data(), t.size());
-		freeSurfaceRatio[id]     = g.psi();
+		freeSurfaceRatio[id]     = ::epa::bulk::freeSurfaceRatio(g.freeArea, lawArea);
 		geometricVolume[id]      = g.volume;
 		volumetricStrain[id]     = activated[id] ? ::epa::bulk::volumetricStrain(g.volume, referenceVolume[id]) : Real(0);
 		pressure[id]             = ::epa::bulk::bulkModulus(m->young, m->poisson) * volumetricStrain[id];
@@ -153,7 +158,7 @@ void BulkResponse::updateParticles()
 		Real As = 0;
 		if (activated[id])
 			for (const int k : sidesOfBody[id])
-				As += ::epa::bulk::cap(rho, sides[k].t).flatArea * std::abs(sides[k].s);
+				As += ::epa::bulk::cap(rho, sides[k].c).flatArea * std::abs(sides[k].s);
 		stiffnessRow[id] = activated[id] ? ::epa::bulk::bulkModulus(m->young, m->poisson) / referenceVolume[id] * As : Real(0);
 	}
 }
@@ -174,7 +179,7 @@ void BulkResponse::applyForces()
 			if (c.side[j] < 0) continue;
 			const Side& s   = sides[c.side[j]];
 			const Real  rho = apparentRadius[s.body];
-			const Real  A   = ::epa::bulk::cap(rho, s.t).flatArea;
+			const Real  A   = ::epa::bulk::cap(rho, s.c).flatArea;
 			F += pressure[s.body] * A * s.s;
 			k += stiffnessRow[s.body] * A * std::abs(s.s);
 		}

@@ -18,15 +18,18 @@ namespace yade {
     GRANULAR ``mdr``), built on the thesis's law instead of MDR's normal law:
 
     - each particle (sphere of material radius R, volume V = 4/3 pi R^3) is the ball of an apparent
-      radius rho cut by its contact planes (BulkResponseFormulas.hpp); while its free-surface ratio
-      psi = (A_total - A_contact) / A_total is at least psi_b (ElastoPlasticAdhesiveMat.psiB), rho grows
+      radius rho from which each contact removes a cap of the height c it removes from the material
+      sphere (BulkResponseFormulas.hpp: c = R - t, t the distance of the radical plane, or c = h
+      against a flat body); while its free-surface ratio psi = A_free / (A_free + A_contact) (the
+      ball's curved surface left against the contact areas pi a^2 of the thesis's law, a its contact
+      radius, eq. 2.6 with the plastic pile-up) is at least psi_b (ElastoPlasticAdhesiveMat.psiB), rho grows
       so that V_geo(rho) = V: the material the overlaps push out of the caps goes to the free surface;
     - once psi < psi_b the particle is confined (``activated``, for good): rho stays, and the solid is
       compressed elastically, epsilon = max(0, 1 - V_geo / V), pressure p = kappa epsilon with
       kappa = E / (3 (1 - 2 nu)), energy U = kappa V epsilon^2 / 2;
-    - every contact of such a particle gets the normal force -dU/dd = p A s (A its flat's area, s the
-      share of the centre distance by which its plane moves: 1/2 for equal spheres, 1 against a flat
-      body), summed over both sides of a sphere pair.
+    - every contact of such a particle gets the normal force -dU/dd = p A s (A = pi (2 rho c - c^2)
+      its flat's area, s = -dc/dd: 1/2 for equal spheres, 1 against a flat body), summed over both
+      sides of a sphere pair.
 
     The force derives from U at fixed rho, and rho changes only while U = 0, so the bulk term stores
     energy and dissipates none: with O.trackEnergy, U goes to ``bulkStored`` (reset every step) and the
@@ -34,14 +37,15 @@ namespace yade {
     overlaps of all the contacts of a particle) and before ElastoPlasticAdhesiveFaultCheck (it reports
     through it); it does nothing when no material has highDensity = 'bulk', so that every run without
     the option is bit for bit the thesis's law. The pairwise law is unchanged (MDR instead splits the
-    displacement between its plastic and bulk parts: here the bulk stiffness, kappa A^2 / V, is ~10x the
-    plastic law's and the two add). Contacts of the apparent geometry that are not contacts of the
-    material spheres are not seen (rho - R is reported: ``largestGrowth``). */
+    displacement between its plastic and bulk parts: here the two add). A contact exists for it when
+    the material spheres touch (c = 0 then, so that U has no jump when contacts come and go); rho - R
+    is reported (``largestGrowth``). */
 class BulkResponse : public GlobalEngine {
 	struct Side {
 		Body::id_t body;
-		Real       t; // distance of the contact plane from the centre [m]
-		Real       s; // dt/dd
+		Real       c; // height of the cap the contact removes from the material sphere [m]
+		Real       s; // -dc/dd
+		Real       lawArea; // pi a^2 of the thesis's law at this contact [m^2]
 	};
 	struct Contact {
 		Interaction* I;
@@ -66,13 +70,13 @@ public:
 	boost::python::list psiList() const { return toList(freeSurfaceRatio); }
 	static boost::python::list toList(const std::vector<Real>& v);
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(BulkResponse,GlobalEngine,"High-density bulk response of the particles whose material has :yref:`highDensity<ElastoPlasticAdhesiveMat.highDensity>` = ``'bulk'`` (after Zunker & Kamrin's MDR model, J. Mech. Phys. Solids 183, 2024; LAMMPS GRANULAR ``mdr``), on top of the thesis's pairwise law. A particle of material radius $R$ and volume $V$ is the ball of an apparent radius $\\rho\\ge R$ cut by its contact planes (a sphere pair's radical plane, a flat body's surface). While its free-surface ratio $\\psi=(A_{tot}-A_{con})/A_{tot}$ is at least $\\psi_b$ (:yref:`psiB<ElastoPlasticAdhesiveMat.psiB>`), $\\rho$ grows so that the cut ball keeps $V$; once $\\psi<\\psi_b$ the particle is confined for good and its solid is compressed elastically: $\\varepsilon=\\max(0,1-V_{geo}/V)$, $p=\\kappa\\varepsilon$, $\\kappa=E/(3(1-2\\nu))$, $U=\\kappa V\\varepsilon^2/2$; each of its contacts gets the repulsive normal force $pAs$ ($A$ the flat's area, $s=\\partial t/\\partial d$: 1/2 for equal spheres, 1 against a flat), summed over both sides. The force is $-\\partial U/\\partial d$ at fixed $\\rho$ and $\\rho$ changes only while $U=0$: stored, not dissipated (``bulkStored`` with :yref:`O.trackEnergy<Omega.trackEnergy>`). Place it right after :yref:`InteractionLoop` (before :yref:`ElastoPlasticAdhesiveFaultCheck`); it does nothing without such a material. State is per body id and saved with the scene.",
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(BulkResponse,GlobalEngine,"High-density bulk response of the particles whose material has :yref:`highDensity<ElastoPlasticAdhesiveMat.highDensity>` = ``'bulk'`` (after Zunker & Kamrin's MDR model, J. Mech. Phys. Solids 183, 2024; LAMMPS GRANULAR ``mdr``), on top of the thesis's pairwise law. A particle of material radius $R$ and volume $V$ is the ball of an apparent radius $\\rho\\ge R$ from which each contact removes a cap of the height $c$ it removes from the material sphere ($c=R-t$, $t$ the distance of a sphere pair's radical plane; $c=h$ against a flat body). While its free-surface ratio $\\psi=A_{free}/(A_{free}+\\sum\\pi a^2)$ (the ball's curved surface left, against the contact areas of the thesis's law, $a$ its contact radius) is at least $\\psi_b$ (:yref:`psiB<ElastoPlasticAdhesiveMat.psiB>`), $\\rho$ grows so that the ball less its caps keeps $V$; once $\\psi<\\psi_b$ the particle is confined for good and its solid is compressed elastically: $\\varepsilon=\\max(0,1-V_{geo}/V_{ref})$, $p=\\kappa\\varepsilon$, $\\kappa=E/(3(1-2\\nu))$, $U=\\kappa V_{ref}\\varepsilon^2/2$; each of its contacts gets the repulsive normal force $pAs$ ($A=\\pi(2\\rho c-c^2)$ the flat's area, $s=-\\partial c/\\partial d$: 1/2 for equal spheres, 1 against a flat), summed over both sides. The force is $-\\partial U/\\partial d$ at fixed $\\rho$ and $\\rho$ changes only while $U=0$: stored, not dissipated (``bulkStored`` with :yref:`O.trackEnergy<Omega.trackEnergy>`). Place it right after :yref:`InteractionLoop` (before :yref:`ElastoPlasticAdhesiveFaultCheck`); it does nothing without such a material. State is per body id and saved with the scene.",
 		((vector<Real>,apparentRadius,,Attr::readonly,"$\\rho$ [m] per body id (0: no state yet)."))
 		((vector<int>,activated,,Attr::readonly,"1 once the body's free surface fell below $\\psi_b$ (bulk response on, $\\rho$ frozen), per body id."))
-		((vector<Real>,referenceVolume,,Attr::readonly,"$V_{ref}$ [m³] per body id: the cut ball's volume when the body was confined ($V$ after an exact growth; less if no apparent radius could hold $V$, see :yref:`nCapped<BulkResponse.nCapped>`), from which its strain counts."))
+		((vector<Real>,referenceVolume,,Attr::readonly,"$V_{ref}$ [m³] per body id: the volume of the ball less its caps when the body was confined ($V$ after an exact growth; less if no apparent radius could hold $V$, see :yref:`nCapped<BulkResponse.nCapped>`), from which its strain counts."))
 		((vector<int>,capped_,,(Attr::readonly|Attr::hidden),"1 if the body was confined because no apparent radius could hold its volume."))
 		((vector<Real>,freeSurfaceRatio,,Attr::readonly,"$\\psi$ [-] per body id at the last step."))
-		((vector<Real>,geometricVolume,,Attr::readonly,"$V_{geo}$ [m³]: the cut ball's volume per body id at the last step."))
+		((vector<Real>,geometricVolume,,Attr::readonly,"$V_{geo}$ [m³]: the volume of the ball less its caps per body id at the last step."))
 		((vector<Real>,volumetricStrain,,Attr::readonly,"$\\varepsilon$ [-] per body id at the last step."))
 		((vector<Real>,pressure,,Attr::readonly,"$p=\\kappa\\varepsilon$ [Pa] per body id at the last step."))
 		((Real,stored,0,Attr::readonly,"$\\sum U$ [J] at the last step."))

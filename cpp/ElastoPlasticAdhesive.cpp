@@ -536,7 +536,10 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	phys->prevAdhesionForce = r.adhesion;
 
 	// ---- tangential force (2.12), limit mu Fcrit
-	const Real FtMax      = epa::frictionLimit(k, r);
+	// The bulk response's normal force (BulkResponse, highDensity='bulk'; of the previous step, since it
+	// runs after this loop) presses the contact too: friction holds mu times the whole normal force (as
+	// LAMMPS's tangential models ask the normal model for their limit). 0 without the option.
+	const Real FtMax      = epa::frictionLimit(k, r) + k.mu * std::max(phys->bulkForce, Real(0));
 	Real       eTangential = 0;
 	if (phys->frictionModel == 0) {
 		// Incremental Mindlin spring ks = 8 G* a. When the contact shrinks the stored force is scaled by

@@ -2,11 +2,12 @@
 tests: numpy/scipy, written from the model's definition (docs/model/high-density.rst), not from the
 C++. Where the C++ uses closed forms it uses other routes:
 
-- cap volumes by Archimedes' formula pi c^2 (3 rho - c) / 3 (the C++: pi c^2 (2 rho + t) / 3), checked
-  against a numerical integral of the disc areas in the tests;
+- cap volumes as the cap of the ball cut at the plane rho - c from its centre, by Archimedes' formula
+  pi c^2 (3 rho - c) / 3 (checked against a numerical integral of the disc areas in the tests);
 - the contact plane from the intersection circle of the two material spheres (a^2 = R_i^2 - t^2 on
   both sides);
-- the free-surface ratio from Archimedes' curved cap areas 2 pi rho c;
+- the free-surface ratio from Archimedes' curved cap areas 2 pi rho c and the law's contact radii from
+  tests/reference_law.py (monotonic loading: Hertz, then eq. 2.6);
 - the apparent radius by scipy's brentq, below the peak of the disjoint-cap volume found by
   minimize_scalar;
 - the forces as -dU/dx by central finite differences of the total bulk energy (the C++ applies the
@@ -16,6 +17,8 @@ import math
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
+
+import reference_law
 
 
 def cap_volume(rho, t):
@@ -33,11 +36,13 @@ class Scene:
     """Spheres (centres x, radii R, E, nu, psi_b per sphere) and flat walls (a point and a unit normal
     each, the particles on the side the normal points to)."""
 
-    def __init__(self, R, E, nu, psi_b, walls=(), growth_limit=1.5):
+    def __init__(self, R, E, nu, psi_b, sigma_y, walls=(), wall_material=(210e9, 0.35, 1e12), growth_limit=1.5):
         self.R = np.asarray(R, float)
         self.E = np.asarray(E, float)
         self.nu = np.asarray(nu, float)
         self.psi_b = np.asarray(psi_b, float)
+        self.sigma_y = np.asarray(sigma_y, float)
+        self.wall_material = wall_material
         self.walls = [(np.asarray(p, float), np.asarray(n, float) / np.linalg.norm(n)) for p, n in walls]
         self.growth_limit = growth_limit
         self.rho = self.R.copy()
@@ -50,30 +55,49 @@ class Scene:
     def volume(self, i):
         return 4 * math.pi * self.R[i] ** 3 / 3
 
+    def law_area(self, i, j, h):
+        """pi a^2 of the thesis's law for a contact loaded monotonically to overlap h (Hertz below h_y,
+        eq. 2.6 above; tests/reference_law.py), j = None for a wall."""
+        if j is None:
+            Ew, nuw, sw = self.wall_material
+            pair = reference_law.pair_from_materials(self.R[i], math.inf, self.E[i], self.nu[i], Ew, nuw, self.sigma_y[i], sw)
+        else:
+            pair = reference_law.pair_from_materials(self.R[i], self.R[j], self.E[i], self.nu[i], self.E[j], self.nu[j],
+                                                     self.sigma_y[i], self.sigma_y[j])
+        a = reference_law.a_plastic(pair, h) if h > pair.hy else reference_law.a_hertz(pair, h)
+        return math.pi * a * a
+
     def planes(self, x, wall_pos=None):
-        """Per sphere, the distances of its contact planes (real contacts of the material spheres)."""
+        """Per sphere, [(c, law area)] of its contacts (real contacts of the material spheres): c = R - t
+        the height of the cap the contact cuts from the material sphere, t the plane's distance from the
+        centre; the law's contact area."""
         n = len(self.R)
         t = [[] for _ in range(n)]
         for i in range(n):
             for j in range(i + 1, n):
                 d = np.linalg.norm(x[j] - x[i])
-                if d < self.R[i] + self.R[j]:
-                    t[i].append(plane_distance(self.R[i], self.R[j], d))
-                    t[j].append(plane_distance(self.R[j], self.R[i], d))
+                h = self.R[i] + self.R[j] - d
+                if h > 0:
+                    area = self.law_area(i, j, h)
+                    t[i].append((self.R[i] - plane_distance(self.R[i], self.R[j], d), area))
+                    t[j].append((self.R[j] - plane_distance(self.R[j], self.R[i], d), area))
             for k, (p, nrm) in enumerate(self.walls):
                 pk = p if wall_pos is None else wall_pos[k]
                 dist = float(np.dot(x[i] - pk, nrm))
                 if dist < self.R[i]:
-                    t[i].append(dist)
+                    t[i].append((self.R[i] - dist, self.law_area(i, None, self.R[i] - dist)))
         return t
 
-    def geometry(self, rho, ts):
+    def geometry(self, rho, contacts):
+        """(V_geo, psi) of the ball of radius rho less caps of heights c (each cut at the plane rho - c),
+        psi = free curved surface / (free + the law's contact areas)."""
+        ts = [rho - c for c, _ in contacts]
         caps = sum(cap_volume(rho, t) for t in ts)
-        flats = sum(math.pi * (rho * rho - t * t) for t in ts if t < rho)
-        curved = sum(2 * math.pi * rho * (rho - t) for t in ts if t < rho)
+        curved = sum(2 * math.pi * rho * (rho - t) for t in ts if t < rho)  # Archimedes: a cap's curved area
         v_geo = 4 * math.pi * rho ** 3 / 3 - caps
-        a_tot = 4 * math.pi * rho ** 2 - curved + flats
-        psi = min(1.0, max(0.0, (a_tot - flats) / a_tot))
+        free = max(0.0, 4 * math.pi * rho ** 2 - curved)
+        law = sum(a for _, a in contacts)
+        psi = free / (free + law) if free + law > 0 else 1.0
         return v_geo, psi
 
     def advance(self, x, wall_pos=None):

@@ -24,7 +24,10 @@ CLUSTER_OFFSETS = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1,
 CLUSTER_RADII = np.array([1.0, 0.8, 1.2, 0.9, 1.1, 0.85, 1.0]) * R
 
 
-def _cluster(psi_al=0.9, psi_steel=0.93):
+PSI_AL, PSI_STEEL = 0.9, 0.6  # psi_b of the two materials: the aluminium centre is confined, some steel spheres not
+
+
+def _cluster(psi_al=PSI_AL, psi_steel=PSI_STEEL):
     """The cluster touching (every neighbour at the sum of radii), all spheres held; returns the
     materials, sphere ids, wall id and the initial positions."""
     from yade import O, utils
@@ -60,8 +63,9 @@ def _place(ids, wid, x, z_wall):
 def _reference():
     mats = [materials.ALUMINIUM if i % 2 == 0 else materials.STEEL for i in range(len(CLUSTER_RADII))]
     return reference_bulk.Scene(CLUSTER_RADII, [m["young"] for m in mats], [m["poisson"] for m in mats],
-                                [0.9 if i % 2 == 0 else 0.93 for i in range(len(CLUSTER_RADII))],
-                                walls=[((0, 0, 0), (0, 0, 1))])
+                                [PSI_AL if i % 2 == 0 else PSI_STEEL for i in range(len(CLUSTER_RADII))],
+                                [m["yieldStress"] for m in mats], walls=[((0, 0, 0), (0, 0, 1))],
+                                wall_material=(materials.STEEL["young"], materials.STEEL["poisson"], materials.LOADING_ELEMENT_YIELD_STRESS))
 
 
 def test_reference_cap_volume_is_the_integral_of_its_discs():
@@ -97,7 +101,7 @@ def test_cluster_state_and_forces_on_bodies_match_the_independent_model():
     assert_allclose([eng.freeSurfaceRatio[i] for i in ids], ref_state[:, 0], rtol=1e-9, atol=1e-12)
     assert_allclose([eng.geometricVolume[i] for i in ids], ref_state[:, 1], rtol=1e-9)
     assert_allclose([eng.volumetricStrain[i] for i in ids], ref_state[:, 2], rtol=1e-9, atol=1e-15)
-    assert rho[1:].max() > CLUSTER_RADII[1:].max() * 0 + rho[1:].min()  # radii did grow differently
+    assert (rho >= CLUSTER_RADII).all() and (rho > CLUSTER_RADII * (1 + 1e-4)).any(), "the apparent radii must have grown"
     f_on = np.array([O.forces.f(i) for i in ids + [wid]])
     t_on = np.array([O.forces.t(i) for i in ids])
     # the same positions with the option off: the pairwise law's forces alone

@@ -1,8 +1,9 @@
 """The 3D die with the high-density option (issue 21, check 3 at a small size): 60 particles in a 3 R
 cylinder pressed at 10 m/s to D = 0.78 with and without the bulk response (psi_b = 0.9, so that the
-particles are confined at this density), unloading included (observed: 1.64 GPa against 0.29 GPa,
-every particle confined, energy balance 5.3e-5 against 3.5e-7 without: the bulk term is stiffer, the
-integrator's O(dt^2) error larger). The bulk run keeps its energy
+particles are confined at this density), unloading included (observed: 2.1 GPa against 0.29 GPa,
+every particle confined, energy balance 9.7e-7 against 3.5e-7 without. A first version of the model,
+whose new contacts removed a finite cap at once, gave 5.3e-5 here and 3.4e-2 on 300 particles pressed
+to 0.95: the bound below catches it). The bulk run keeps its energy
 balance (the bulk response's stored energy booked), confines particles, keeps them inside the die,
 and presses harder at equal density than the pairwise law alone; the fill (elastic, before the
 option acts) is the same."""
@@ -35,7 +36,7 @@ def test_bulk_run_confines_particles_and_keeps_its_energy_balance(runs):
     assert s["completed"]
     assert s["bulk_confined_fraction"] > 0.1
     assert s["bulk_capped"] == 0
-    assert s["energy_balance_rel_error"] < 1e-4
+    assert s["energy_balance_rel_error"] < 1e-5
     assert "bulkStored" in s["energies_final_J"]
 
 
@@ -56,4 +57,5 @@ def test_particles_stay_in_the_die(runs):
     wall_overlap = -(dies.signed_distance(pos[:, :2], profile) - r).min()
     assert wall_overlap < 0.1 * R
     assert runs["bulk"]["largest_overlap_over_radius"] < 1.0
+
 
