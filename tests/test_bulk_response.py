@@ -226,9 +226,7 @@ def test_two_spheres_with_different_options_stop_the_run():
         runner.run_steps(2)
 
 
-def test_bulk_option_without_its_engine_stops_the_run():
-    """highDensity='bulk' in a scene whose engines lack BulkResponse would silently be the pairwise
-    law: the run stops saying what to add."""
+def _two_touching_bulk_spheres():
     from yade import O, utils
     O.reset()
     al = materials.aluminium(label="al_bulk")
@@ -236,6 +234,13 @@ def test_bulk_option_without_its_engine_stops_the_run():
     O.materials.append(al)
     O.bodies.append(utils.sphere((0, 0, 0), R, material=al))
     O.bodies.append(utils.sphere((1.99 * R, 0, 0), R, material=al))
+
+
+def test_bulk_option_without_its_engine_stops_the_run():
+    """highDensity='bulk' in a scene whose engines lack BulkResponse would silently be the pairwise
+    law: the run stops saying what to add."""
+    from yade import O
+    _two_touching_bulk_spheres()
     O.engines = [e for e in engines.standard_engines() if e.label != engines.BULK_LABEL]
     O.dt = 0.1 * timestep.critical_time_step()
     with pytest.raises(RuntimeError, match="BulkResponse"):
@@ -243,19 +248,13 @@ def test_bulk_option_without_its_engine_stops_the_run():
 
 
 def test_bulk_engine_before_the_interaction_loop_is_refused():
-    from yade import O, utils
+    from yade import O
     from yade.wrapper import InteractionLoop
-    O.reset()
-    al = materials.aluminium(label="al_bulk")
-    al.highDensity = "bulk"
-    O.materials.append(al)
-    O.bodies.append(utils.sphere((0, 0, 0), R, material=al))
-    O.bodies.append(utils.sphere((1.99 * R, 0, 0), R, material=al))
+    _two_touching_bulk_spheres()
     eng = engines.standard_engines()
     bulk = next(e for e in eng if e.label == engines.BULK_LABEL)
     eng.remove(bulk)
-    k = next(i for i, e in enumerate(eng) if isinstance(e, InteractionLoop))
-    eng.insert(k, bulk)
+    eng.insert(next(i for i, e in enumerate(eng) if isinstance(e, InteractionLoop)), bulk)
     O.engines = eng
     O.dt = 0.1 * timestep.critical_time_step()
     with pytest.raises(ValueError, match="after InteractionLoop"):
