@@ -7,7 +7,7 @@ from that saved state each time, ``steps`` steps are timed with highDensity = 'n
 alternately, ``repeats`` times, best of each, 1 thread; per-engine times (O.timingEnabled) say
 where the difference goes.
 
-    bin/yade -n -j1 -x benchmarks/bench_bulk.py [n=2000] [density=0.85] [steps=1000] [repeats=3]
+    bin/yade -n -j1 -x benchmarks/bench_bulk.py [n=1000] [density=0.85] [steps=1000] [repeats=3]
 
 Not a test: numbers only. Say what else was running when you quote them.
 """
@@ -18,7 +18,7 @@ import time
 from yade import Matrix3, O, utils
 from yade_ext import engines, materials, params, runner, timestep
 
-b = params.read_params(dict(n=2000, density=0.85, steps=1000, repeats=3, seed=1))
+b = params.read_params(dict(n=1000, density=0.85, steps=1000, repeats=3, seed=1))
 R = 50e-6
 cells = round(b.n ** (1 / 3))
 O.periodic = True
@@ -35,13 +35,13 @@ for i in range(cells):
 O.engines = engines.standard_engines(damping=0.3)
 O.dt = 0.2 * timestep.critical_time_step()
 solid = len(O.bodies) * 4 * math.pi * R ** 3 / 3
-press = 30000
+press = 15000
 rate = math.log(b.density / (solid / O.cell.volume)) / 3 / (press * O.dt)
 O.cell.velGrad = Matrix3(-rate, 0, 0, 0, -rate, 0, 0, 0, -rate)
 t0 = time.time()
 while solid / O.cell.volume < b.density:
     runner.run_steps(500)
-O.cell.velGrad = Matrix3()
+O.cell.velGrad = Matrix3.Zero
 contacts = sum(1 for i in O.interactions if i.isReal)
 print(f"bench_bulk: {len(O.bodies)} particles pressed to D = {solid / O.cell.volume:.4f} in {time.time() - t0:.0f} s "
       f"(not timed), {contacts} contacts", flush=True)

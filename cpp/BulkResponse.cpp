@@ -55,18 +55,32 @@ void BulkResponse::gather()
 	if (sidesOfBody.size() < nb) sidesOfBody.resize(nb);
 	for (auto& v : sidesOfBody)
 		v.clear();
+	// per body once (not per contact side): its bulk material (nullptr: none) and its sphere radius
+	bodyMaterial.assign(nb, nullptr);
+	bodyRadius.assign(nb, 0);
+	for (size_t id = 0; id < nb; ++id) {
+		const shared_ptr<Body>& b = (*scene->bodies)[id];
+		if (!b) continue;
+		bodyMaterial[id] = bulkMaterial(*b);
+		bodyRadius[id]   = sphereRadius(*b);
+	}
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
-		auto* phys = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
+		const Body::id_t id[2] = { I->getId1(), I->getId2() };
+		if (static_cast<size_t>(std::max(id[0], id[1])) >= nb) continue;
+		const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
+		auto* phys = static_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
+		if (!m[0] && !m[1]) {
+			// a contact without a bulk side: only its reported bulk force is reset
+			if ((phys = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get()))) phys->bulkForce = phys->bulkStiffness = 0;
+			continue;
+		}
+		phys       = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
 		auto* geom = dynamic_cast<ScGeom*>(I->geom.get());
 		if (!phys || !geom || !phys->valid) continue;
 		phys->bulkForce     = 0;
 		phys->bulkStiffness = 0;
-		const Body* b[2] = { Body::byId(I->getId1(), scene).get(), Body::byId(I->getId2(), scene).get() };
-		if (!b[0] || !b[1]) continue;
-		const ElastoPlasticAdhesiveMat* m[2] = { bulkMaterial(*b[0]), bulkMaterial(*b[1]) };
-		if (!m[0] && !m[1]) continue;
-		const Real R[2]  = { sphereRadius(*b[0]), sphereRadius(*b[1]) };
+		const Real R[2]  = { bodyRadius[id[0]], bodyRadius[id[1]] };
 		const Real h     = geom->penetrationDepth;
 		Contact    c     = { I.get(), { -1, -1 }, { R[0] == 0, R[1] == 0 } };
 		const bool pair  = R[0] > 0 && R[1] > 0;
@@ -75,7 +89,7 @@ void BulkResponse::gather()
 			if (!m[k]) continue;
 			const Real Ri = R[k], Rj = R[1 - k];
 			Side       s;
-			s.body = b[k]->id;
+			s.body = id[k];
 			// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
 			s.lawArea = ::epa::bulk::pi<Real>() * phys->contactRadius * phys->contactRadius;
 			if (pair) {
@@ -113,11 +127,10 @@ void BulkResponse::updateParticles()
 #pragma omp parallel for schedule(static)
 #endif
 	for (long id = 0; id < nb; ++id) {
-		const shared_ptr<Body>& b = (*scene->bodies)[id];
-		if (!b) continue;
-		const ElastoPlasticAdhesiveMat* m = bulkMaterial(*b);
+		const ElastoPlasticAdhesiveMat* m = bodyMaterial[id];
 		if (!m) continue;
-		const Real R = sphereRadius(*b);
+		const shared_ptr<Body>& b = (*scene->bodies)[id];
+		const Real              R = bodyRadius[id];
 		// a new body, or another body under a reused id: a fresh state (after O.load the owner is re-bound)
 		const bool replaced = bound[id] && owner[id].lock() != b; // erased (expired) or another body
 		if (!(apparentRadius[id] > 0) || replaced || apparentRadius[id] < R) {
@@ -218,10 +231,9 @@ void BulkResponse::action()
 	Real       U = 0, growth = 0;
 	int        nAct = 0, nPart = 0, nCap = 0;
 	for (long id = 0; id < nb; ++id) {
-		const shared_ptr<Body>& b = (*scene->bodies)[id];
-		if (!b || !bulkMaterial(*b)) continue;
-		const auto* m = bulkMaterial(*b);
-		const Real  R = sphereRadius(*b);
+		const auto* m = id < static_cast<long>(bodyMaterial.size()) ? bodyMaterial[id] : nullptr;
+		if (!m) continue;
+		const Real R = bodyRadius[id];
 		U += ::epa::bulk::bulkModulus(m->young, m->poisson) * referenceVolume[id] * volumetricStrain[id] * volumetricStrain[id] / 2;
 		growth = std::max(growth, apparentRadius[id] / R - 1);
 		nAct += activated[id];

@@ -11,6 +11,8 @@
 
 namespace yade {
 
+class ElastoPlasticAdhesiveMat;
+
 /*! Above D ~ 0.8 the thesis's pairwise law counts the solid twice: the material of every overlap
     stays in both spheres, contacts of one particle overlap each other, and P(D) keeps the slope of the
     plastic law instead of rising towards the solid's bulk modulus. This engine adds, per particle, the
@@ -58,6 +60,8 @@ class BulkResponse : public GlobalEngine {
 	std::vector<boost::weak_ptr<Body>>   owner;       // the body each state belongs to (not saved: re-bound after O.load)
 	std::vector<char>                    bound;       // owner[id] has been set since the last O.load
 	std::vector<Real>                    stiffnessRow; // (kappa / V) sum over the body's contacts of A s (confined bodies)
+	std::vector<const ElastoPlasticAdhesiveMat*> bodyMaterial; // per body: its bulk material, nullptr if none (this step)
+	std::vector<Real>                    bodyRadius;   // per body: its sphere radius, 0 if not a sphere (this step)
 	int                                  energyIx = -1;
 	bool                                 anyBulkMaterial() const;
 	void                                 gather();
