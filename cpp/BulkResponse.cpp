@@ -68,18 +68,13 @@ void BulkResponse::gather()
 		if (!I->isReal()) continue;
 		const Body::id_t id[2] = { I->getId1(), I->getId2() };
 		if (static_cast<size_t>(std::max(id[0], id[1])) >= nb) continue;
+		auto* phys = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
+		if (!phys) continue;
+		phys->bulkForce = phys->bulkStiffness = 0;
 		const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
-		auto* phys = static_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
-		if (!m[0] && !m[1]) {
-			// a contact without a bulk side: only its reported bulk force is reset
-			if ((phys = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get()))) phys->bulkForce = phys->bulkStiffness = 0;
-			continue;
-		}
-		phys       = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
+		if (!m[0] && !m[1]) continue; // no bulk side
 		auto* geom = dynamic_cast<ScGeom*>(I->geom.get());
-		if (!phys || !geom || !phys->valid) continue;
-		phys->bulkForce     = 0;
-		phys->bulkStiffness = 0;
+		if (!geom || !phys->valid) continue;
 		const Real R[2]  = { bodyRadius[id[0]], bodyRadius[id[1]] };
 		const Real h     = geom->penetrationDepth;
 		Contact    c     = { I.get(), { -1, -1 }, { R[0] == 0, R[1] == 0 } };
