@@ -191,7 +191,9 @@ void ElastoPlasticAdhesiveMat::validate() const
 // ------------------------------------------------------------------ phys
 const epa::PairConstants<Real>& ElastoPlasticAdhesivePhys::constants() const
 {
-	if (!constantsCached) {
+	// tangensOfFrictionAngle may be changed during a run (density-dependent die-wall friction sets it on
+	// the live wall contacts): the cached mu follows it.
+	if (!constantsCached || cachedConstants.mu != tangensOfFrictionAngle) {
 		cachedConstants = epa::makePairConstants<Real>(R0, Estar, Gstar, sigmaY, c2, workOfAdhesion, tangensOfFrictionAngle);
 		constantsCached = true;
 	}
