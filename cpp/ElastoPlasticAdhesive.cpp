@@ -3,6 +3,8 @@
 *************************************************************************/
 #include "ElastoPlasticAdhesive.hpp"
 #include "BulkResponse.hpp"
+#include "ContactStep.hpp"
+#include "TangentialMass.hpp"
 #include <core/InteractionLoop.hpp>
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -81,23 +83,6 @@ namespace {
 	}
 
 	int frictionModelCode(const ElastoPlasticAdhesiveMat& m) { return m.frictionModel == "sliding" ? 1 : 0; }
-
-	// Upper bound of 1/m_eff of a body for a tangential impulse at a contact point a distance r from
-	// its centre: 1/m if it can translate, + r^2/I_min if it can rotate; 0 if it does not move.
-	Real inverseTangentialMass(const Body& b, const Vector3r& contactPoint, Scene* scene)
-	{
-		const Body* mover = &b;
-		if (b.isClumpMember()) mover = Body::byId(b.clumpId, scene).get();
-		if (!mover || !mover->isDynamic()) return 0;
-		const State& s   = *mover->state;
-		Real         inv = 0;
-		if ((s.blockedDOFs & State::DOF_XYZ) != State::DOF_XYZ && s.mass > 0) inv += 1 / s.mass;
-		if ((s.blockedDOFs & State::DOF_RXRYRZ) != State::DOF_RXRYRZ) {
-			const Real Imin = s.inertia.minCoeff();
-			if (Imin > 0) inv += (contactPoint - s.pos).squaredNorm() / Imin;
-		}
-		return inv;
-	}
 
 	Real bodyRadius(const shared_ptr<Body>& b)
 	{
@@ -435,6 +420,56 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyId
 }
 
 // ------------------------------------------------------------------ Law2: the law
+namespace {
+	// The Phys's history and outputs as the plain variables of epa::advanceContact, and back.
+	epa::ContactVariables<Real, Vector3r> variablesOf(const ElastoPlasticAdhesivePhys& p)
+	{
+		epa::ContactVariables<Real, Vector3r> v;
+		v.shearForce            = p.shearForce;
+		v.ks                    = p.ks;
+		v.yielded               = p.yielded;
+		v.maxOverlap            = p.maxOverlap;
+		v.maxContactRadius      = p.maxContactRadius;
+		v.residualOverlap       = p.residualOverlap;
+		v.plasticDissipation    = p.plasticDissipation;
+		v.adhesionWork          = p.adhesionWork;
+		v.frictionDissipation   = p.frictionDissipation;
+		v.prevOverlap           = p.prevOverlap;
+		v.prevAdhesionForce     = p.prevAdhesionForce;
+		v.overlap               = p.overlap;
+		v.contactRadius         = p.contactRadius;
+		v.branch                = p.branch;
+		v.normalForceNoAdhesion = p.normalForceNoAdhesion;
+		v.adhesionForce         = p.adhesionForce;
+		v.kn                    = p.kn;
+		v.elasticEnergy         = p.elasticEnergy;
+		return v;
+	}
+
+	void storeVariables(ElastoPlasticAdhesivePhys& p, const epa::ContactVariables<Real, Vector3r>& v, const Vector3r& normal)
+	{
+		p.shearForce            = v.shearForce;
+		p.ks                    = v.ks;
+		p.yielded               = v.yielded;
+		p.maxOverlap            = v.maxOverlap;
+		p.maxContactRadius      = v.maxContactRadius;
+		p.residualOverlap       = v.residualOverlap;
+		p.plasticDissipation    = v.plasticDissipation;
+		p.adhesionWork          = v.adhesionWork;
+		p.frictionDissipation   = v.frictionDissipation;
+		p.prevOverlap           = v.prevOverlap;
+		p.prevAdhesionForce     = v.prevAdhesionForce;
+		p.overlap               = v.overlap;
+		p.contactRadius         = v.contactRadius;
+		p.branch                = v.branch;
+		p.normalForceNoAdhesion = v.normalForceNoAdhesion;
+		p.adhesionForce         = v.adhesionForce;
+		p.kn                    = v.kn;
+		p.elasticEnergy         = v.elasticEnergy;
+		p.normalForce           = v.normalForce * normal;
+	}
+} // namespace
+
 bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	auto*     geom = static_cast<ScGeom*>(ig.get());
@@ -455,139 +490,48 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
 		return true;
 	}
-	const auto& k = phys->constants();
-
-	// Adhesion work, trapezoidal in h: -int Fad dh (the normal energies are closed forms).
-	auto adhesionIncrement = [&](Real FadNow) { return -Real(0.5) * (phys->prevAdhesionForce + FadNow) * (h - phys->prevOverlap); };
-
-	// Tangential bookkeeping, exact for the leapfrog scheme: over a step the bodies do the work
-	// -1/2 (Ft(n-1) + Ft(n)) . du on the contact (du = x(n) - x(n-1) of the contact points; this pairs
-	// with the kinetic energy 1/2 m v(n-1/2).v(n+1/2) of yade_ext.energy.total_on_step); what is not
-	// stored as |Ft|^2 / 2ks is dissipated: slip, and the release of the spring when ks = 8 G* a changes.
-	const Vector3r du       = contactPointShear(*geom, *I);
-	const Real     ksBefore = phys->ks;
-	const Real     FtNorm   = phys->shearForce.norm();
-	const Real     eTangentialBefore = (phys->frictionModel == 0 && ksBefore > 0) ? Real(0.5) * FtNorm * FtNorm / ksBefore : Real(0);
-	Vector3r&      Ft                = geom->rotate(phys->shearForce);
-	// YADE's rotation is linearised: keep |Ft| (a rotation stores no energy). Each of its two steps adds
-	// a vector orthogonal to Ft, so |Ft| can only grow and the divisor is >= FtNorm > 0; only an
-	// underflow of the squared norm (|Ft| < 1e-154 N) could give 0, and then Ft is left as rotated.
-	const Real FtRotated = Ft.norm();
-	if (FtNorm > 0 && FtRotated > 0) Ft *= FtNorm / FtRotated;
-	const Vector3r FtBefore = Ft;
-
-	if (h < 0 && !keepSeparated) {
-		// Bodies apart: no force (a = 0). Keep the history for a later re-contact and delete the interaction.
-		const Real dAdh     = adhesionIncrement(0);
-		const Real dFriction = -Real(0.5) * FtBefore.dot(du) + eTangentialBefore; // the spring's energy is released
-		phys->adhesionWork += dAdh;
-		phys->frictionDissipation += dFriction;
-		if (track) {
-			if (dAdh != 0) scene->energy->add(dAdh, adhesionWorkName, adhesionIx, false);
-			if (dFriction != 0) scene->energy->add(dFriction, frictionDissipationName, frictionIx, false);
-		}
-		phys->prevOverlap       = h;
-		phys->prevAdhesionForce = 0;
-		phys->overlap           = h;
-		phys->contactRadius = phys->adhesionForce = phys->normalForceNoAdhesion = phys->elasticEnergy = 0;
-		phys->branch                                                               = int(epa::Branch::Open);
-		phys->normalForce = phys->shearForce = Vector3r::Zero();
-		phys->ks = phys->kn = 0;
-		phys->separated     = true; // the interaction is deleted; the law keeps this phys in contactHistory
-		return false;
-	}
-
-	// ---- normal force (2.4)-(2.11)
-	epa::NormalHistory<Real> hist     = phys->history();
-	const Real               h0Before = hist.h0;
-	const auto               r        = epa::normalResponse(k, hist, h);
-	if (!std::isfinite(r.force)) {
+	// du: the tangential displacement of the contact points over the step; the shear force carried with
+	// the contact's rotation by the geometry (normal change and twist); then one step of the law
+	// (cpp/ContactStep.hpp, shared with SphereContactLoop).
+	const Vector3r du = contactPointShear(*geom, *I);
+	Vector3r       FtRotated(phys->shearForce);
+	geom->rotate(FtRotated);
+	auto                    v = variablesOf(*phys);
+	epa::StepEnergies<Real> e;
+	const auto              inverseMass = [&]() {
+                const Body& b1 = *Body::byId(id1, scene);
+                const Body& b2 = *Body::byId(id2, scene);
+                return epa::inverseTangentialMass(b1, geom->contactPoint, scene) + epa::inverseTangentialMass(b2, geom->contactPoint, scene);
+	};
+	const epa::StepStatus status = epa::advanceContact(
+	        phys->constants(), v, e, h, FtRotated, du, phys->bulkForce, phys->frictionModel, scene->dt, slidingStopFraction, keepSeparated, track, inverseMass);
+	if (status == epa::StepStatus::NonFiniteForce) {
 		std::ostringstream o;
-		o << "ElastoPlasticAdhesive: non-finite normal force " << r.force << " N between bodies " << id1 << " and " << id2 << " (h=" << h
-		  << " m) at iteration " << scene->iter;
+		o << "ElastoPlasticAdhesive: non-finite normal force between bodies " << id1 << " and " << id2 << " (h=" << h << " m) at iteration "
+		  << scene->iter;
 		ElastoPlasticAdhesiveFaultCheck::report(o.str());
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
 		return true;
 	}
-	phys->yielded    = hist.yielded;
-	phys->maxOverlap = hist.h0;
-	Real dPlastic    = 0;
-	if (hist.yielded && hist.h0 != h0Before) { // h0 grew: update a0, h_res and the plastic dissipation
-		phys->maxContactRadius   = epa::plasticContactRadius(k, hist.h0);
-		phys->residualOverlap    = epa::residualOverlap(k, hist.h0);
-		const Real dissip        = epa::plasticDissipation(k, hist);
-		dPlastic                 = dissip - phys->plasticDissipation;
-		phys->plasticDissipation = dissip;
-	}
-	phys->overlap               = h;
-	phys->contactRadius         = r.radius;
-	phys->branch                = int(r.branch);
-	phys->normalForceNoAdhesion = r.forceNoAdhesion;
-	phys->adhesionForce         = r.adhesion;
-	switch (r.branch) { // tangent stiffness dFcrit/dh of the active branch
-		case epa::Branch::Elastic: phys->kn = Real(1.5) * r.forceNoAdhesion / h; break;
-		case epa::Branch::Plastic: phys->kn = k.plasticStiff; break;
-		case epa::Branch::Unloading: phys->kn = 2 * k.Estar * r.radius; break;
-		default: phys->kn = 0;
-	}
-	phys->normalForce = r.force * geom->normal;
-
-	const Real dAdh = adhesionIncrement(r.adhesion);
-	phys->adhesionWork += dAdh;
-	phys->prevOverlap       = h;
-	phys->prevAdhesionForce = r.adhesion;
-
-	// ---- tangential force (2.12), limit mu Fcrit
-	// The bulk response's normal force (BulkResponse, highDensity='bulk'; of the previous step, since it
-	// runs after this loop) presses the contact too: friction holds mu times the whole normal force (as
-	// LAMMPS's tangential models ask the normal model for their limit). 0 without the option.
-	const Real FtMax      = epa::frictionLimit(k, r) + k.mu * std::max(phys->bulkForce, Real(0));
-	Real       eTangential = 0;
-	if (phys->frictionModel == 0) {
-		// Incremental Mindlin spring ks = 8 G* a. When the contact shrinks the stored force is scaled by
-		// a_new / a_old (LAMMPS' mindlin_rescale): the traction of the annulus that left the contact is
-		// released. The spring's energy change from a changing ks is booked below with the slip.
-		phys->ks = epa::tangentialStiffness(k, r.radius);
-		if (phys->ks < ksBefore) Ft *= (ksBefore > 0 ? phys->ks / ksBefore : Real(0));
-		Ft -= phys->ks * du;
-		const Real Ft2 = Ft.squaredNorm();
-		if (Ft2 > FtMax * FtMax) Ft *= FtMax / math::sqrt(Ft2);
-		if (phys->ks > 0) eTangential = Real(0.5) * Ft.squaredNorm() / phys->ks;
-		else Ft = Vector3r::Zero();
-	} else {
-		// Sliding friction as the thesis writes it: -mu Fcrit along the slip velocity v_t = du/dt, no
-		// spring. At small slip speed the magnitude is capped by beta m_eff |v_t| / dt, the force that
-		// removes the fraction beta of the relative tangential velocity in one step (no chatter, no sign
-		// flip at rest); it only acts where Coulomb sliding would stop the slip within 1/beta steps.
-		phys->ks        = 0;
-		const Real slip = du.norm();
-		if (slip > 0) {
-			const Body& b1     = *Body::byId(id1, scene);
-			const Body& b2     = *Body::byId(id2, scene);
-			const Real  invM   = inverseTangentialMass(b1, geom->contactPoint, scene) + inverseTangentialMass(b2, geom->contactPoint, scene);
-			const Real  dt     = scene->dt;
-			const Real  stopCap = invM > 0 ? slidingStopFraction * slip / (invM * dt * dt) : std::numeric_limits<Real>::infinity();
-			Ft                  = -(std::min(FtMax, stopCap) / slip) * du;
-		} else
-			Ft = Vector3r::Zero();
-	}
-	// exact: work done on the contact minus the change of the stored tangential energy
-	const Real dFriction = -Real(0.5) * (FtBefore + Ft).dot(du) - (eTangential - eTangentialBefore);
-	phys->frictionDissipation += dFriction;
-
+	storeVariables(*phys, v, geom->normal);
 	if (track) {
-		phys->elasticEnergy = epa::elasticEnergy(k, hist, h) + eTangential;
-		scene->energy->add(phys->elasticEnergy, elasticStoredName, elasticIx, /*reset every step*/ true);
-		if (dPlastic != 0) scene->energy->add(dPlastic, plasticDissipationName, plasticIx, false);
-		if (dAdh != 0) scene->energy->add(dAdh, adhesionWorkName, adhesionIx, false);
-		if (dFriction != 0) scene->energy->add(dFriction, frictionDissipationName, frictionIx, false);
+		if (status == epa::StepStatus::Closed) {
+			scene->energy->add(e.elastic, elasticStoredName, elasticIx, /*reset every step*/ true);
+			if (e.plastic != 0) scene->energy->add(e.plastic, plasticDissipationName, plasticIx, false);
+		}
+		if (e.adhesion != 0) scene->energy->add(e.adhesion, adhesionWorkName, adhesionIx, false);
+		if (e.friction != 0) scene->energy->add(e.friction, frictionDissipationName, frictionIx, false);
+	}
+	if (status == epa::StepStatus::Opened) {
+		phys->separated = true; // the interaction is deleted; the law keeps this phys in contactHistory
+		return false;
 	}
 
 	// ---- apply at the contact point (torques matter for 3D runs with rotations)
 	const State*   s1     = Body::byId(id1, scene)->state.get();
 	const State*   s2     = Body::byId(id2, scene)->state.get();
 	const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
-	applyForceAtContactPoint(-phys->normalForce - Ft, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
+	applyForceAtContactPoint(-phys->normalForce - phys->shearForce, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
 	return true;
 }
 

@@ -1,5 +1,6 @@
 #include "StabilityCheck.hpp"
 #include "ElastoPlasticAdhesive.hpp"
+#include "SphereContactLoop.hpp"
 #include <core/Clump.hpp>
 #include <core/Scene.hpp>
 #include <pkg/dem/ScGeom.hpp>
@@ -34,33 +35,48 @@ Real StabilityCheck::evaluate()
 	if (!(coordination >= 1)) throw std::invalid_argument("StabilityCheck.coordination=" + std::to_string(double(coordination)) + " must be >= 1");
 	Real        best = std::numeric_limits<Real>::infinity();
 	std::string which;
+	// one contact: its stiffness k (the tangent stiffness, at least 2 E* a0 of its largest contact radius),
+	// the bulk response's row sum and the overlap relative to the smaller sphere r (infinite: none)
+	auto consider = [&](const Body& b1, const Body& b2, Real kn, Real Estar, Real a0, Real bulkStiffness, Real overlap, Real r) {
+		const Real w = inverseMass(*scene, b1) + inverseMass(*scene, b2);
+		if (!(w > 0)) return;
+		const Real k = std::max(kn, 2 * Estar * a0);
+		if (!(k > 0)) return;
+		// the bulk response's row sum already spans all the contacts of its particle: no Z for it
+		const Real dt = 2 / std::sqrt((coordination * k + bulkStiffness) * w);
+		if (dt < best) {
+			best = dt;
+			std::ostringstream o;
+			o << describe(b1) << " against " << describe(b2) << ": overlap " << overlap << " m";
+			if (std::isfinite(r)) o << " = " << overlap / r << " R";
+			o << ", largest contact radius " << a0 << " m, k = " << k << " N/m";
+			if (bulkStiffness > 0) o << ", bulk response " << bulkStiffness << " N/m";
+			which = o.str();
+		}
+	};
 	for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
 		const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		if (!phys || !phys->valid) continue;
-		const Body& b1 = *Body::byId(I->getId1(), scene);
-		const Body& b2 = *Body::byId(I->getId2(), scene);
-		const Real  w  = inverseMass(*scene, b1) + inverseMass(*scene, b2);
-		if (!(w > 0)) continue;
+		// the overlap relative to the smaller sphere of the pair (a flat body has no positive refR)
+		Real r = std::numeric_limits<Real>::infinity();
+		if (const auto* g = dynamic_cast<const ScGeom*>(I->geom.get())) {
+			if (g->refR1 > 0) r = std::min(r, g->refR1);
+			if (g->refR2 > 0) r = std::min(r, g->refR2);
+		}
 		const Real a0 = phys->yielded ? phys->maxContactRadius : phys->contactRadius;
-		const Real k  = std::max(phys->kn, 2 * phys->Estar * a0);
-		if (!(k > 0)) continue;
-		// the bulk response's row sum already spans all the contacts of its particle: no Z for it
-		const Real dt = 2 / std::sqrt((coordination * k + phys->bulkStiffness) * w);
-		if (dt < best) {
-			best = dt;
-			// the overlap relative to the smaller sphere of the pair (a flat body has no positive refR)
-			Real r = std::numeric_limits<Real>::infinity();
-			if (const auto* g = dynamic_cast<const ScGeom*>(I->geom.get())) {
-				if (g->refR1 > 0) r = std::min(r, g->refR1);
-				if (g->refR2 > 0) r = std::min(r, g->refR2);
-			}
-			std::ostringstream o;
-			o << describe(b1) << " against " << describe(b2) << ": overlap " << phys->overlap << " m";
-			if (std::isfinite(r)) o << " = " << phys->overlap / r << " R";
-			o << ", largest contact radius " << a0 << " m, k = " << k << " N/m";
-			if (phys->bulkStiffness > 0) o << ", bulk response " << phys->bulkStiffness << " N/m";
-			which = o.str();
+		consider(*Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene), phys->kn, phys->Estar, a0, phys->bulkStiffness, phys->overlap, r);
+	}
+	// the particle-particle contacts of SphereContactLoop (not in the interaction container)
+	if (const auto* loop = SphereContactLoop::of(*scene)) {
+		const auto& pairs   = loop->pairs();
+		const auto& records = loop->records();
+		for (size_t k = 0; k < pairs.size(); ++k) {
+			if (!pairs[k].active || !pairs[k].valid) continue;
+			const auto& v  = records[k].v;
+			const Real  a0 = v.yielded ? v.maxContactRadius : v.contactRadius;
+			const Real  r  = std::min(loop->particleRadius(pairs[k].a), loop->particleRadius(pairs[k].b));
+			consider(*Body::byId(pairs[k].id1, scene), *Body::byId(pairs[k].id2, scene), v.kn, records[k].k.Estar, a0, 0, v.overlap, r);
 		}
 	}
 	limit    = best;

@@ -1,4 +1,5 @@
 #include "StateArrays.hpp"
+#include "SphereContactLoop.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <core/State.hpp>
@@ -95,6 +96,18 @@ boost::python::tuple StateArrays::contactStats(const std::vector<int>& ids, cons
 		if (d / r > maxOverRadius) maxOverRadius = d / r;
 		if (listed[id1] && listed[id2] && d > 0) ++particleContacts;
 	}
+	if (const auto* loop = SphereContactLoop::of(scene)) { // the particle-particle contacts it holds
+		const auto& pairs   = loop->pairs();
+		const auto& records = loop->records();
+		for (size_t k = 0; k < pairs.size(); ++k) {
+			if (!pairs[k].active) continue;
+			const Body::id_t id1 = pairs[k].id1, id2 = pairs[k].id2;
+			const Real       d   = records[k].v.overlap;
+			const Real       r   = std::min(radius[id1], radius[id2]);
+			if (d / r > maxOverRadius) maxOverRadius = d / r;
+			if (listed[id1] && listed[id2] && d > 0) ++particleContacts;
+		}
+	}
 	return boost::python::make_tuple(maxOverRadius, particleContacts);
 }
 
@@ -131,6 +144,28 @@ boost::python::object StateArrays::stressTraces(const std::vector<int>& ids)
 			const Vector3r l = geom->contactPoint - pos;
 			for (int i = 0; i < 3; ++i)
 				diagonal[k2][i] += af[i] * l[i];
+		}
+	}
+	if (const auto* loop = SphereContactLoop::of(scene)) { // the particle-particle contacts it holds, likewise
+		const auto& pairs   = loop->pairs();
+		const auto& records = loop->records();
+		for (size_t c = 0; c < pairs.size(); ++c) {
+			if (!pairs[c].active) continue;
+			const auto&    r  = records[c];
+			const Vector3r f  = r.v.normalForce * r.normal + r.v.shearForce;
+			const long     k1 = slot[pairs[c].id1], k2 = slot[pairs[c].id2];
+			if (k1 >= 0) {
+				const Vector3r af = (3.0 / (4.0 * Mathr::PI * pow(loop->particleRadius(pairs[c].a), 3))) * f;
+				const Vector3r l  = r.contactPoint - position[k1];
+				for (int i = 0; i < 3; ++i)
+					diagonal[k1][i] -= af[i] * l[i];
+			}
+			if (k2 >= 0) {
+				const Vector3r af = (3.0 / (4.0 * Mathr::PI * pow(loop->particleRadius(pairs[c].b), 3))) * f;
+				const Vector3r l  = r.contactPoint - position[k2];
+				for (int i = 0; i < 3; ++i)
+					diagonal[k2][i] += af[i] * l[i];
+			}
 		}
 	}
 	std::vector<double> trace(ids.size());

@@ -48,6 +48,8 @@ def fresh_scene():
 def pytest_addoption(parser):
     parser.addoption("--full-regression", action="store_true", default=False,
                      help="compare every stored reference (reference_data/), not only the fast subset")
+    parser.addoption("--slow", action="store_true", default=False,
+                     help="also run the slow tests (Dask sweeps, the 2-thread re-run, the longest regressions; CI runs them)")
     parser.addoption("--table-regression", action="store_true", default=False,
                      help="also re-run the stored table rows of the 3D die (hours; tests/test_regression_die3d.py)")
 
@@ -55,9 +57,16 @@ def pytest_addoption(parser):
 def pytest_configure(config):
     config.addinivalue_line("markers", "full_regression: part of the full regression set (run with --full-regression)")
     config.addinivalue_line("markers", "table_regression: a 3D table row, hours (run with --table-regression)")
+    config.addinivalue_line("markers", "slow: longer than ~20 s on the project's machine (run with --slow; CI does)")
 
 
 def pytest_collection_modifyitems(config, items):
+    # the default run stays within 5 minutes on the project's 2-core machine; --slow (CI) runs everything
+    if not config.getoption("--slow"):
+        skip_slow = pytest.mark.skip(reason="slow test: run with --slow (CI does)")
+        for item in items:
+            if "slow" in item.keywords:
+                item.add_marker(skip_slow)
     if not config.getoption("--table-regression"):
         skip_table = pytest.mark.skip(reason="3D table row (hours): run with --table-regression")
         for item in items:

@@ -156,6 +156,7 @@ def test_no_particle_leaves_the_container(friction, adhesion):
     assert summary["max_hammer_displacement_m"] > 2 * R  # the assembly was compacted
 
 
+@pytest.mark.slow
 def test_friction_and_adhesion_effects_on_the_random_assembly():
     """The thesis's random assembly (100 particles, seed 1, 0.3 J/g), the thesis's sliding friction.
     Friction dissipates a large part of the hammer's energy by sliding (> 10 % asserted; 27-45 % over

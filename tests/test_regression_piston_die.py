@@ -21,6 +21,7 @@ def test_every_reference_is_covered():
     assert sorted(FAST + FULL) == sorted(regression.reference_runs("piston_die"))
 
 
+@pytest.mark.slow  # 44 s: the piston-die behaviour stays in the default run (tests/test_piston_die.py)
 @pytest.mark.parametrize("desc", FAST)
 def test_fast_subset(desc):
     run_and_compare(desc)

@@ -63,6 +63,7 @@ def test_console_has_our_classes_and_package():
     assert "CONSOLE 146000000.0 0.01 False" in r.stdout, r.stdout + r.stderr
 
 
+@pytest.mark.slow
 def test_yade_batch_runs_every_row(tmp_path):
     """bin/yade-batch runs a script once per table row; each row's results land in its own
     out/<scenario>/<description>/ and the comparison covers both rows."""

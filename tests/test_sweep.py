@@ -94,6 +94,7 @@ def batch_and_sweep(tmp_path_factory):
     return dict(tmp=tmp, table=table, sweep=swept, sweep_s=time.time() - t0)
 
 
+@pytest.mark.slow
 def test_sweep_results_equal_yade_batch_and_bad_row_is_reported(batch_and_sweep):
     tmp, r = batch_and_sweep["tmp"], batch_and_sweep["sweep"]
     assert r.returncode == 1, r.stdout + r.stderr  # a row failed
@@ -126,6 +127,7 @@ def test_sweep_results_equal_yade_batch_and_bad_row_is_reported(batch_and_sweep)
     assert [line.split(",")[0] for line in rows[1:]] == ["small_a", "small_b"]
 
 
+@pytest.mark.slow
 def test_second_sweep_skips_finished_rows_and_reruns_changed_ones(batch_and_sweep):
     tmp = batch_and_sweep["tmp"]
     sweep_dir = tmp / "sweep_out" / "chain_1d"
@@ -155,6 +157,7 @@ def _stop_if_running(proc):
             proc.kill()
 
 
+@pytest.mark.slow
 def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
     """The worker running a row is killed (SIGKILL) mid-row: its YADE process dies with it, the row
     runs again on a worker, finishes, and its result is sent back (--fetch) and installed."""
@@ -187,6 +190,7 @@ def test_row_of_a_killed_worker_is_retried_and_finishes(tmp_path):
     assert (tmp_path / "out" / "chain_1d" / "comparison.csv").read_text().splitlines()[1].startswith("row,")
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_leaves_no_result_and_resumes(tmp_path):
     """SIGTERM to yade-sweep while a row runs: the row's YADE process is stopped, no result
     directory appears (nor its temporary one), and the next sweep runs the row to the end."""

@@ -81,6 +81,7 @@ print('BUDGET', O.engines[0].threadsRequested, O.engines[0].threadsUsed)
     assert "BUDGET 2 2" in r.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("YADE_EXT_TEST_THREADS", "1") != "1", reason="already the 2-thread run")
 def test_energy_balance_and_regression_tests_pass_with_two_threads():
     """Re-run the energy-balance, energy-audit and fast regression tests in a process with 2 threads."""

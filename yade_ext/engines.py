@@ -4,6 +4,8 @@
     ForceResetter
     InsertionSortCollider      spheres, walls, boxes, facets
     InteractionOrder           the interactions in space order (multi-threaded steps of large scenes)
+    [SphereContactLoop]        with contact_loop='own': the particle-particle contacts in flat arrays with
+                               a neighbour list of their own (cpp/SphereContactLoop.hpp)
     InteractionLoop            Ig2 (ScGeom for sphere-sphere/wall/box/facet),
                                Ip2 (ours-ours and FrictMat-ours), our Law2
     BulkResponse               the high-density bulk response of materials with highDensity='bulk'
@@ -54,17 +56,26 @@ _env_min_bodies = os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD")
 MIN_BODIES_PER_THREAD = int(_env_min_bodies) if _env_min_bodies is not None else None
 
 
+CONTACT_LOOPS = ("generic", "own")
+CONTACT_LOOP_LABEL = "sphereContactLoop"
+
+
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
-                     min_bodies_per_thread=MIN_BODIES_PER_THREAD, stability_check=None):
+                     min_bodies_per_thread=MIN_BODIES_PER_THREAD, stability_check=None, contact_loop="generic"):
     """Engine list for O.engines. ``extra`` engines run after the contact forces are known and
     before integration (recorders, controllers). ``functors`` overrides (Ig2, Ip2, Law2) lists,
     e.g. to compare with another law in a benchmark. ``stability_check``: a StabilityCheck engine
     (cpp/StabilityCheck.hpp) placed between the interaction loop and the fault check, which raises
-    what it finds."""
+    what it finds. ``contact_loop``: 'generic' (YADE's InteractionLoop for every contact) or 'own'
+    (SphereContactLoop for the contacts between particles, InteractionLoop for the rest)."""
     from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ElastoPlasticAdhesiveFaultCheck,
                               ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator)
     if not damping >= 0:
         raise ValueError(f"damping={damping} must be >= 0")
+    if contact_loop not in CONTACT_LOOPS:
+        raise ValueError(f"contact_loop={contact_loop!r} must be one of {CONTACT_LOOPS}")
+    if contact_loop == "own" and functors is not None:
+        raise ValueError("contact_loop='own' computes our law itself: it cannot be combined with other functors")
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
     from yade.wrapper import BulkResponse, InteractionOrder, ThreadBudget
     engines = [
@@ -77,6 +88,11 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         # with 2 threads at compaction density 1.4-2.4x (median 2.15) instead of 1.0-1.2x; one-thread runs untouched
         # (cpp/InteractionOrder.hpp)
         InteractionOrder(label="interactionOrder"),
+    ]
+    if contact_loop == "own":
+        from yade.wrapper import SphereContactLoop
+        engines.append(SphereContactLoop(label=CONTACT_LOOP_LABEL))
+    engines += [
         InteractionLoop(geoms, physs, laws),
         # per-particle bulk response (ElastoPlasticAdhesiveMat.highDensity='bulk'); a no-op without it
         BulkResponse(label=BULK_LABEL),

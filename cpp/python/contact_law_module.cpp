@@ -4,6 +4,8 @@
 *  exposed to Python so tests can check them without a simulation.      *
 *************************************************************************/
 #include "../ElastoPlasticAdhesiveFormulas.hpp"
+#include "../NeighbourGrid.hpp"
+#include <array>
 #include <boost/python.hpp>
 
 namespace py  = boost::python;
@@ -30,6 +32,22 @@ double frictionLimit(const K& k, double forceNoAdhesion)
 	return epa::frictionLimit(k, r);
 }
 double criticalTimeStep(double m, double k, double ft) { return epa::criticalTimeStep(m, k, ft); }
+// SphereContactLoop's neighbour list (NeighbourGrid.hpp): positions as a list of (x, y, z), radii a list
+py::list pairsWithin(const py::list& positions, const py::list& radii, double skin, double orderCell)
+{
+	std::vector<std::array<double, 3>> pos;
+	std::vector<double>                rad;
+	for (long i = 0; i < py::len(positions); ++i) {
+		py::object p = positions[i];
+		pos.push_back({ py::extract<double>(p[0]), py::extract<double>(p[1]), py::extract<double>(p[2]) });
+		rad.push_back(py::extract<double>(radii[i]));
+	}
+	py::list out;
+	for (const auto& ab : yade::nbr::pairsWithin(pos, rad, skin, orderCell))
+		out.append(py::make_tuple(ab.first, ab.second));
+	return out;
+}
+unsigned long long mortonKey(unsigned long long x, unsigned long long y, unsigned long long z) { return yade::nbr::mortonKey(x, y, z); }
 } // namespace
 
 BOOST_PYTHON_MODULE(_contact_law)
@@ -71,4 +89,7 @@ BOOST_PYTHON_MODULE(_contact_law)
 	py::def("frictionLimit", &frictionLimit, (py::arg("k"), py::arg("forceNoAdhesion")));
 	py::def("tangentialStiffness", &epa::tangentialStiffness<double>, (py::arg("k"), py::arg("a")));
 	py::def("criticalTimeStep", &criticalTimeStep, (py::arg("mass"), py::arg("stiffness"), py::arg("ft") = 0.01));
+	py::def("pairsWithin", &pairsWithin, (py::arg("positions"), py::arg("radii"), py::arg("skin"), py::arg("orderCell")),
+	        "SphereContactLoop's neighbour list: the pairs (a, b), a < b, closer than r_a + r_b + skin, in its Morton order.");
+	py::def("mortonKey", &mortonKey, (py::arg("ix"), py::arg("iy"), py::arg("iz")), "Morton (Z-order) key of a cell, x in bit 0.");
 }

@@ -79,7 +79,8 @@ def build(p, fill_result=None, progress=None):
     # the time step against the contacts that exist, every 100 steps (the start-of-run check below
     # assumes overlaps of 0.2 R; dense compaction reaches 0.6 R)
     stability = StabilityCheck(coordination=12, timestepFactor=p.timestepFactor if not p.dt > 0 else 0.0, label="stabilityCheck")
-    O.engines = engines.standard_engines(extra=[series.engine, work], stability_check=stability)
+    O.engines = engines.standard_engines(extra=[series.engine, work], stability_check=stability,
+                                         contact_loop=getattr(p, "contactLoop", "generic"))
     dt = timestep.scene_time_step(p, coordination=12)  # eq. (3.3), checked against the stability limit
     O.trackEnergy = True
     # One step of zero length: the fill's contacts are made and the energy they hold (the elastic

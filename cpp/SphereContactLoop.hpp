@@ -1,0 +1,149 @@
+/*************************************************************************
+*  yade_ext — SphereContactLoop: the particle-particle contacts of our  *
+*  law in flat arrays, with a neighbour list of their own (issue 22)     *
+*************************************************************************/
+#pragma once
+
+#include "ContactStep.hpp"
+#include <core/Body.hpp>
+#include <core/GlobalEngine.hpp>
+#include <boost/weak_ptr.hpp>
+#include <unordered_map>
+
+namespace yade {
+
+class Collider;
+class Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys;
+class Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive;
+
+/*! In a dense 3D packing YADE's generic path spends its time on per-pair virtual dispatch, one heap
+    object per contact's geometry and physics in the order the contacts formed, shared_ptr traffic,
+    and a collider that keeps about 3x the pairs a sphere-metric list needs (issue 22's profile).
+    This engine does the work of the collider, InteractionLoop, Ig2_Sphere_Sphere_ScGeom, the Ip2 and
+    the Law2 for the contacts between *particles*: standalone spheres of ElastoPlasticAdhesiveMat
+    sharing one groupMask (``particleMask``). Everything else (particles against facets, walls,
+    boxes, clump members...) stays on the generic path: the collider is told to skip particle pairs
+    (its avoidSelfInteractionMask) and InteractionLoop does the rest.
+
+    - Neighbour list: pairs of particles closer than r1 + r2 + skin (a cell grid), rebuilt when a
+      particle has moved skin/2 since the last build (or a particle was added, erased or resized).
+    - Flat arrays in a spatial order: the pair list (local indices, flags) and one record per pair
+      (pair constants, normal, contact point, the law's variables), sorted at each rebuild along a
+      Morton curve of the pairs' midpoints, ties by body ids: reproducible order and rounding.
+    - Each contact step is cpp/ContactStep.hpp's advanceContact, the same function the Law2 calls,
+      and the geometry is Ig2_Sphere_Sphere_ScGeom's and ScGeom::precompute/rotate's arithmetic: a
+      contact evolves as on the generic path; only the order in which each body's forces are summed
+      differs (hence the last bits).
+    - Forces and torques go to one buffer per OpenMP thread (contiguous blocks of the Morton-ordered
+      pairs), summed per body in thread order: no atomics, deterministic for a thread count.
+    - History across separation is kept as on the generic path (resumed at re-contact if both bodies
+      are the same objects; dies with either body); energies go to the same O.energy terms; faults
+      (non-finite overlap or force, an invalid material) to ElastoPlasticAdhesiveFaultCheck; the
+      contacts are saved by O.save and continue identically after O.load.
+    - Reading: contacts() (one dict of lists), contactCount; StabilityCheck and StateArrays read the
+      contacts of this engine as they read the interaction container. O.interactions does not
+      hold particle-particle contacts while this engine runs. */
+class SphereContactLoop : public GlobalEngine {
+public:
+	using Variables = epa::ContactVariables<Real, Vector3r>;
+	//! One pair of the neighbour list (a < b are local particle indices; ids ascending).
+	struct Pair {
+		Body::id_t id1, id2; // body ids, id1 < id2
+		int  a, b;
+		bool active;     // the surfaces touch (an interaction would be real)
+		bool hasHistory; // the law has processed this pair (its history is in vars)
+		bool valid;      // pair constants valid (an invalid material: no force, the run stops)
+		int  frictionModel;
+	};
+	//! The record of a pair: the law's constants and variables, the geometry of the last step.
+	struct Record {
+		epa::PairConstants<Real> k;
+		Variables                v;
+		Vector3r                 normal { Vector3r::Zero() };
+		Vector3r                 contactPoint { Vector3r::Zero() };
+	};
+	//! A pair kept outside the neighbour list, bound to its two bodies: the history of a pair that left
+	//! it (active false), or a contact carried over a change of the particle set or taken from the
+	//! generic path (active true, with its geometry).
+	struct Parked {
+		Variables             v;
+		Vector3r              normal { Vector3r::Zero() }, contactPoint { Vector3r::Zero() };
+		bool                  active = false;
+		boost::weak_ptr<Body> body1, body2;
+	};
+
+	void action() override;
+	void preSave(SphereContactLoop&);
+	void postLoad(SphereContactLoop&);
+
+	// read access for StabilityCheck, StateArrays (between steps or in a serial engine)
+	const std::vector<Pair>&      pairs() const { return pairList; }
+	const std::vector<Record>&    records() const { return pairRecords; }
+	Body::id_t                    bodyId(int local) const { return particleIds[local]; }
+	Real                          particleRadius(int local) const { return radius[local]; }
+	//! The SphereContactLoop of the scene's engines, or nullptr.
+	static const SphereContactLoop* of(const Scene& scene);
+
+	boost::python::dict contacts() const;
+	int                 countSeparated() const;
+
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SphereContactLoop,GlobalEngine,"The contacts between particles (standalone spheres of :yref:`ElastoPlasticAdhesiveMat` sharing one groupMask) in flat arrays with a neighbour list of its own: the work of the collider, :yref:`InteractionLoop`, Ig2_Sphere_Sphere_ScGeom, the Ip2 and :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive` for those pairs, with the same per-contact arithmetic (cpp/ContactStep.hpp). Put it after the collider and before InteractionLoop, which handles every other contact (the collider is set to skip particle pairs). Energies, faults, history across separation and O.save/O.load as on the generic path; the law's ``keepSeparated`` and ``slidingStopFraction`` are read from the scene's Law2. See cpp/SphereContactLoop.hpp.",
+		((Real,skin,0,,"Skin of the neighbour list [m]: pairs closer than $r_1+r_2+$skin are listed, and the list is rebuilt when a particle has moved skin/2 since the last build. 0 = 0.3 x the smallest particle radius. Must be >= 0."))
+		((int,particleMask,0,,"groupMask of the particles handled here; 0 = the mask of the standalone spheres of ElastoPlasticAdhesiveMat (they must then share one)."))
+		((long,rebuilds,0,(Attr::readonly|Attr::noSave),"Neighbour-list builds so far."))
+		((int,pairCount,0,(Attr::readonly|Attr::noSave),"Pairs in the neighbour list."))
+		((int,contactCount,0,(Attr::readonly|Attr::noSave),"Pairs in contact (real interactions on the generic path) after the last step."))
+		((int,particleCount,0,(Attr::readonly|Attr::noSave),"Particles handled."))
+		// the saved state (O.save): packed in preSave, unpacked at the first step after O.load
+		((vector<int>,savedPairs,,(Attr::hidden|Attr::readonly),"Saved pair list: id1, id2, flags, frictionModel per pair."))
+		((vector<Real>,savedRecords,,(Attr::hidden|Attr::readonly),"Saved records (constants, variables, geometry) per pair, then the separated histories."))
+		((vector<int>,savedSeparated,,(Attr::hidden|Attr::readonly),"Saved separated histories: id1, id2 per history."))
+		((vector<Real>,savedBuild,,(Attr::hidden|Attr::readonly),"Saved neighbour-list build: skin, then the particles' positions at the build (id, x, y, z)."))
+		,
+		/*ctor*/,
+		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy.")
+		.def("countSeparated",&SphereContactLoop::countSeparated,"Histories kept for separated pairs that left the neighbour list.")
+	);
+	// clang-format on
+	DECLARE_LOGGER;
+
+private:
+	// particles (local index = position in particleIds, ids ascending)
+	std::vector<Body::id_t>   particleIds;
+	std::vector<const Body*>  particleBodies; // to notice an id given to another body
+	std::vector<int>          localOf;        // body id -> local index or -1
+	std::vector<Real>         radius;
+	std::vector<Vector3r>     posAtBuild;
+	std::vector<Vector3r>     pos, vel, angVel;
+	std::vector<Pair>         pairList;
+	std::vector<Record>       pairRecords;
+	std::vector<boost::weak_ptr<Body>> particleRefs;
+	std::unordered_map<long long, Parked> parked;
+	// per-thread force and torque buffers
+	std::vector<std::vector<Vector3r>> threadForce, threadTorque;
+	shared_ptr<Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys> ip2;
+	Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive*                              law = nullptr;
+	Collider*                                                                                   collider = nullptr;
+	Real      skinUsed = 0;
+	int       maskUsed = 0;
+	size_t    bodiesSeen = 0;
+	bool      ready = false, restorePending = false;
+	int       elasticIx = -1, plasticIx = -1, adhesionIx = -1, frictionIx = -1;
+
+	static long long key(Body::id_t a, Body::id_t b) { return (static_cast<long long>(a) << 32) | static_cast<unsigned int>(b); }
+	void             setUp();                         // particles, collider mask, import of the generic path's contacts
+	bool             gather();                        // false if the particle set changed
+	bool             needsRebuild() const;
+	void             rebuild();                       // the neighbour list, keeping every pair's state
+	void             importGenericContacts();
+	void             restoreSaved();
+	void             setConstants(size_t k);          // pair constants from the generic path's Ip2
+	void             newContact(size_t k);            // a contact starts: constants, resumed history
+	void             parkAll();                       // every pair with a history into parked (the particle set changes)
+	bool             isCurrent(const Parked& q) const;
+	void             energyIds();
+};
+REGISTER_SERIALIZABLE(SphereContactLoop);
+
+} // namespace yade

@@ -1,0 +1,223 @@
+"""SphereContactLoop (cpp/SphereContactLoop.{hpp,cpp}, issue 22): the particle-particle contacts in
+flat arrays with a neighbour list of their own, against YADE's generic path (collider +
+InteractionLoop + Ig2_Sphere_Sphere_ScGeom + our Ip2/Law2) on the same scene, one thread, same time
+step. The two paths share only the law's per-contact step (cpp/ContactStep.hpp, itself checked
+against tests/reference_law.py elsewhere); the pair search, the geometry, the contact lifecycle,
+the history across separation and the force accumulation are separate code, so a wrong one shows up
+here as a trajectory that leaves the generic path's. Only the order in which a body's forces are
+summed differs: trajectories agree to 1e-9 of their scale, not bit for bit."""
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from yade_ext import engines, materials, runner, timestep
+
+R = 50e-6
+PARTICLE_MASK, WALL_MASK = 1, 3  # walls share the particles' bit but not their mask
+
+
+def box_scene(contact_loop, n_side=6, seed=3, friction=True, adhesion=True, friction_model="spring", wall_speed=4.0,
+              speed=3.0, spacing=2.02, timestep_factor=0.05):
+    """n_side^3 spheres (radii in [0.8 R, R], a third steel, the rest aluminium) on a jittered lattice with
+    random velocities and spins, in a box of six walls; the +x wall moves in at ``wall_speed``."""
+    from yade import O, utils
+    rng = np.random.default_rng(seed)
+    O.reset()
+    al = materials.aluminium(adhesion=adhesion, friction=friction, friction_model=friction_model)
+    st = materials.steel(adhesion=adhesion, friction=friction, friction_model=friction_model)
+    wall_mat = materials.loading_steel(friction=friction, mu=0.1 if friction else None, friction_model=friction_model)
+    for m in (al, st, wall_mat):
+        O.materials.append(m)
+    a = spacing * R
+    L = n_side * a
+    for i in range(n_side):
+        for j in range(n_side):
+            for k in range(n_side):
+                c = (np.array([i, j, k]) + 0.5) * a + rng.uniform(-0.01, 0.01, 3) * R
+                r = R * rng.uniform(0.8, 1.0)
+                b = utils.sphere(tuple(c), r, material=st if rng.random() < 1 / 3 else al)
+                b.state.vel = tuple(rng.normal(0, speed, 3))
+                b.state.angVel = tuple(rng.normal(0, speed / R, 3))
+                b.groupMask = PARTICLE_MASK
+                O.bodies.append(b)
+    walls = []
+    for axis in range(3):
+        for side, pos in ((-1, 0.0), (+1, L)):
+            w = utils.wall(pos, axis=axis, sense=-side, material=wall_mat)
+            w.groupMask = WALL_MASK
+            walls.append(O.bodies.append(w))
+    O.bodies[walls[1]].state.vel = (-wall_speed, 0, 0)
+    O.engines = engines.standard_engines(contact_loop=contact_loop)
+    O.dt = timestep.critical_time_step(ft=timestep_factor)
+    O.trackEnergy = True
+    return walls
+
+
+def state():
+    from yade import O
+    bodies = [b for b in O.bodies if b.isStandalone and b.shape.__class__.__name__ == "Sphere"]
+    pos = np.array([b.state.pos for b in bodies])
+    vel = np.array([b.state.vel for b in bodies])
+    ang = np.array([b.state.angVel for b in bodies])
+    force = np.array([O.forces.f(b.id) for b in bodies])
+    return dict(pos=pos, vel=vel, ang=ang, force=force, energy={k: O.energy[k] for k in O.energy.keys()})
+
+
+def run_both(steps, **scene):
+    out = {}
+    for loop in ("generic", "own"):
+        box_scene(loop, **scene)
+        runner.run_steps(steps)
+        out[loop] = state()
+    return out["generic"], out["own"]
+
+
+def divergence(a, b, key):
+    return np.abs(b[key] - a[key]).max() / np.abs(a[key]).max()
+
+
+def assert_same_trajectory(g, o, rtol=1e-9):
+    for key in ("pos", "vel", "ang", "force"):
+        scale = np.abs(g[key]).max()
+        assert scale > 0
+        assert_allclose(o[key], g[key], rtol=0, atol=rtol * scale, err_msg=key)
+    for name, value in g["energy"].items():
+        scale = max(abs(v) for v in g["energy"].values())
+        assert_allclose(o["energy"].get(name, 0.0), value, rtol=0, atol=rtol * scale, err_msg=name)
+
+
+def compare_with_band(build, early_steps, steps):
+    """Run ``build()`` on the generic path, on the generic path with its interactions reordered every 500
+    steps (InteractionOrder: the summation order of the forces changed, nothing else) and on ours.
+    After ``early_steps`` ours agrees with the generic path to rounding (1e-12 of each quantity's
+    scale); at ``steps`` its divergence from the generic path is within 100x that of the reordered
+    run, the band that rounding alone opens in this scene. Returns the three final states."""
+    from yade import O
+    from yade.wrapper import InteractionOrder
+    runs = {}
+    for name in ("generic", "reordered", "own"):
+        build("own" if name == "own" else "generic")
+        if name == "reordered":
+            order = next(e for e in O.engines if isinstance(e, InteractionOrder))
+            order.minBodies, order.onlyWithThreads, order.iterPeriod = 0, False, 500
+        runner.run_steps(early_steps)
+        early = state()
+        runner.run_steps(steps - early_steps)
+        runs[name] = (early, state())
+    g, o = runs["generic"], runs["own"]
+    assert_same_trajectory(g[0], o[0], rtol=1e-12)
+    for key in ("pos", "vel", "ang", "force"):
+        band = divergence(g[1], runs["reordered"][1], key)
+        assert divergence(g[1], o[1], key) <= max(1e-12, 100 * band), (key, divergence(g[1], o[1], key), band)
+    return g[1], runs["reordered"][1], o[1]
+
+
+def test_collisions_in_a_compressed_box_follow_the_generic_path():
+    """216 spheres of two materials, random velocities and spins, friction and adhesion, compressed by a
+    wall: contacts form, yield, unload, separate and re-form (the history resumed), 10 000 steps. This
+    collisional scene is chaotic: after ~6500 steps the rounding of the sums grows tenfold every few
+    hundred steps, on the generic path reordered as much as on ours (1e-8 of the velocities at 10 000
+    steps for both)."""
+    from yade import O
+    g, _, o = compare_with_band(box_scene, 5000, 10000)
+    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
+    assert loop.contactCount > 100 and loop.rebuilds > 1
+    assert loop.countSeparated() > 0  # histories kept for re-contact
+    assert o["energy"]["plasticDissipation"] > 0 and o["energy"]["adhesionWork"] != 0 and o["energy"]["frictionDissipation"] > 0
+
+
+def test_dense_die_compaction_follows_the_generic_path():
+    """The 3D die (200 spheres, radius 5 R, friction) pressed at 10 m/s from its settled fill, 10 000
+    steps. The settling packing is chaotic too: a reorder of the generic path's sums alone departs from
+    it by 1e-13 after 1000 steps and 1e-7 after 10 000 (measured); ours stays within 1e-12 over the
+    first 1000 steps and in that band after."""
+    import types
+    from yade_ext.scenarios import die3d
+
+    def build(loop):
+        die3d.build(types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, nParticles=200, dieRadius=5.0,
+                                                 punchSpeed=10.0, unload=False, contactLoop=loop)))
+    compare_with_band(build, 1000, 10000)
+
+
+def test_sliding_friction_model_follows_the_generic_path():
+    g, o = run_both(4000, friction_model="sliding", adhesion=False)
+    assert_same_trajectory(g, o)
+
+
+def test_no_particle_pair_is_left_in_the_interaction_container():
+    from yade import O
+    box_scene("own")
+    runner.run_steps(500)
+    ids = {b.id for b in O.bodies if b.shape.__class__.__name__ == "Sphere"}
+    pairs = [(i.id1, i.id2) for i in O.interactions if i.id1 in ids and i.id2 in ids]
+    assert pairs == []
+    c = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").contacts()
+    assert len(c["id1"]) > 0 and all(a < b for a, b in zip(c["id1"], c["id2"]))
+    # Newton's third law and the normal along the centre line, contact by contact
+    for a, b, n, fn in zip(c["id1"], c["id2"], c["normal"], c["normalForce"]):
+        d = O.bodies[b].state.pos - O.bodies[a].state.pos
+        assert abs(abs(np.dot(np.array(n), np.array(d)) / np.linalg.norm(d)) - 1) < 1e-3  # positions moved by one step since
+        assert abs(np.cross(np.array(fn), np.array(n))).max() <= 1e-9 * max(1e-30, np.linalg.norm(fn))
+
+
+def test_save_and_load_mid_run_continue_identically():
+    from yade import O
+    box_scene("own")
+    runner.run_steps(3000)
+    O.saveTmp("scl")
+    runner.run_steps(2000)
+    straight = state()
+    O.loadTmp("scl")
+    runner.run_steps(2000)
+    resumed = state()
+    for key in ("pos", "vel", "ang", "force"):
+        np.testing.assert_array_equal(resumed[key], straight[key], err_msg=key)
+    assert resumed["energy"] == straight["energy"]
+
+
+def test_switching_from_the_generic_path_mid_run_takes_its_contacts():
+    """A run started on the generic path (or a scene saved by it) continues on SphereContactLoop with its
+    live contacts and kept histories: the same trajectory as the generic path continued."""
+    from yade import O
+    from yade.wrapper import InteractionLoop, SphereContactLoop
+    box_scene("generic")
+    runner.run_steps(3000)
+    O.saveTmp("switch")
+    runner.run_steps(3000)
+    g = state()
+    O.loadTmp("switch")
+    engines.replace_engines(engines.standard_engines(contact_loop="own"))
+    runner.run_steps(3000)
+    o = state()
+    assert_same_trajectory(g, o)
+
+
+def test_bad_set_ups_are_named():
+    from yade import O, utils
+    box_scene("own", n_side=2)
+    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
+    loop.skin = -1e-6
+    with pytest.raises(ValueError, match="skin"):
+        runner.run_steps(1)
+    # a wall with the particles' own mask would lose its contacts with them
+    box_scene("own", n_side=2)
+    w = utils.wall(-R, axis=2, sense=1)
+    w.groupMask = PARTICLE_MASK
+    wid = O.bodies.append(w)
+    with pytest.raises(ValueError, match=f"body {wid} .*groupMask"):
+        runner.run_steps(1)
+    # the bulk response is not handled here yet: refused, not silently ignored
+    box_scene("own", n_side=2)
+    bulk = materials.aluminium()
+    bulk.highDensity = "bulk"
+    O.materials.append(bulk)
+    b = utils.sphere((10 * R, 10 * R, 10 * R), R, material=bulk)
+    b.groupMask = PARTICLE_MASK
+    O.bodies.append(b)
+    with pytest.raises(ValueError, match="highDensity"):
+        runner.run_steps(1)
+    with pytest.raises(ValueError, match="contact_loop"):
+        engines.standard_engines(contact_loop="fast")
