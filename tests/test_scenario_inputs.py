@@ -47,7 +47,7 @@ BAD = {
         ("dieRadius", 0.0), ("dieSegments", 2), ("dieSegments", 4.5), ("gearTeeth", 2), ("gearRootRadius", 0.0),
         ("gearTipRadius", 13.0), ("gearTipRadius", 12.0), ("nParticles", 0), ("radius", -50e-6), ("smallFraction", 1.5),
         ("smallRadiusMin", 0.0), ("smallRadiusMin", 1.0), ("steelFraction", -0.1), ("powder", "copper"), ("highDensity", "mdr"),
-        ("psiB", 0.0), ("psiB", 1.0), ("seed", -1), ("seed", 1.5),
+        ("psiB", 0.0), ("psiB", 1.0), ("contactLoop", "fast"), ("seed", -1), ("seed", 1.5),
         ("friction", 1), ("adhesion", "no"), ("wallFriction", -0.1), ("fillGap", -0.01), ("fillGravity", 0.0),
         ("fillDamping", 1.0), ("fillTolerance", 0.0), ("fillQuenchChunks", 0), ("fillTimestepFactor", 0.0),
         ("fillTimestepFactor", 1.5), ("fillMaxSteps", 0), ("fillCache", None), ("timestepFactor", 0.0), ("maxTime", 0.0),

@@ -1,0 +1,223 @@
+"""SphereContactLoop (issue 22) against YADE's generic path, and LIGGGHTS 3.8, on the dense 3D die.
+
+    bin/yade -n -x benchmarks/bench_contact_loop.py [nParticles=3000] [density=0.72] [steps=1000] [repeats=2] [threads='1,2']
+
+The scene: the 3D die's settled fill (yade_ext.scenarios.die3d defaults, ``nParticles`` Al spheres)
+pressed by the generic path at 10 m/s to relative density ``density`` and saved (once, cached in
+out/bench_contact_loop/, not timed). Each thread count runs in its own ``bin/yade -jN`` worker, which
+from fresh loads of that state, alternating the two paths ``repeats`` times, best of each:
+
+1. **moving**: the rows' dense step, the upper punch at 1 m/s, energy tracking on (as the rows run),
+   ``steps`` steps after 100 warm-up: the generic path (InteractionLoop for every contact) and ours
+   (``standard_engines(contact_loop='own')``, which takes the saved contacts over), µs per step and
+   per particle-step, where the time goes (O.timingEnabled);
+2. **frozen**: every particle blocked and the punch stopped, energy tracking off: the cost of the
+   contact forces on a packing that does not move, for both paths and for LIGGGHTS (``gran model hertz
+   tangential history``, the same positions and radii, the punches as planes and the die as a cylinder,
+   no integration: ``fix nve/sphere`` left out, so nothing moves and its neighbour list is built once)
+   in the same worker; LIGGGHTS's elastic Hertz on these overlaps is not our law, but both compute every
+   contact of the same packing every step;
+3. the **memory-bandwidth floor** of our contact loop: the bytes it touches per contact-step (the pair
+   and its record, both bodies' gathered state, the force buffers) times the contacts, over this
+   machine's copy bandwidth (numpy, 256 MB); printed beside the measured step.
+
+Prints the ratios (generic / ours, ours / LIGGGHTS per particle-step; 2 threads / 1 thread); not a test.
+Say what else ran on the machine when you quote its numbers.
+"""
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import types
+from pathlib import Path
+
+import numpy as np
+
+import yade_ext
+from yade import O
+from yade_ext import engines, output, params, runner
+from yade_ext.scenarios import die3d
+
+ROOT = Path(yade_ext.__file__).resolve().parent.parent
+SCRIPT = ROOT / "benchmarks" / "bench_contact_loop.py"
+b = params.read_params(dict(nParticles=3000, density=0.72, steps=1000, repeats=2, threads="1,2", worker=0))
+p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, punchSpeed=10.0, unload=False))
+STATE = output.out_root() / "bench_contact_loop" / f"dense_{die3d.fill_key(p)}_{b.density}.yade.bz2"
+META = STATE.with_suffix(".json")
+
+
+def make_state():
+    h = die3d.build(p, die3d.fill(p))
+    c = die3d.Compaction(p, h)
+    c.advance("loading", lambda: c.density() >= b.density, p.maxTime, lambda: ("", None, None))
+    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    STATE.parent.mkdir(parents=True, exist_ok=True)
+    O.save(str(STATE))
+    META.write_text(json.dumps(dict(density=c.density(), upper=h["upper"]["flat"], lower=h["lower"]["flat"], ids=[int(i) for i in h["ids"]],
+                                    fill_top=h["fill_top"], radius=p.radius, die_radius=p.dieRadius * p.radius)))
+
+
+def load(loop, moving, meta):
+    O.load(str(STATE))
+    engines.replace_engines(engines.standard_engines(contact_loop=loop))
+    O.bodies[meta["upper"]].state.vel = (0, 0, -1.0 if moving else 0.0)
+    O.trackEnergy = moving
+    if not moving:
+        for i in meta["ids"]:
+            s = O.bodies[i].state
+            s.blockedDOFs, s.vel, s.angVel = "xyzXYZ", (0, 0, 0), (0, 0, 0)
+
+
+def contacts(loop):
+    if loop == "own":
+        return next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").contactCount + sum(
+            1 for i in O.interactions if i.isReal)
+    return sum(1 for i in O.interactions if i.isReal)
+
+
+def timed(steps):
+    O.timingEnabled = True
+    for e in O.engines:
+        e.execTime = 0
+    t0 = time.perf_counter()
+    runner.run_steps(steps)
+    wall = (time.perf_counter() - t0) / steps
+    prof = {e.__class__.__name__: e.execTime * 1e-9 / steps for e in O.engines if e.execTime > 0.01 * wall * steps * 1e9}
+    O.timingEnabled = False
+    return wall, prof
+
+
+def liggghts_frozen(meta, steps):
+    """Seconds per step of LIGGGHTS computing the contact forces of the saved packing (not moving)."""
+    if shutil.which("liggghts") is None:
+        return None
+    pos = [O.bodies[i].state.pos for i in meta["ids"]]
+    rad = [O.bodies[i].shape.radius for i in meta["ids"]]
+    z_low, z_up = O.bodies[meta["lower"]].state.pos[2] + O.bodies[meta["lower"]].shape.extents[2], \
+        O.bodies[meta["upper"]].state.pos[2] - O.bodies[meta["upper"]].shape.extents[2]
+    R, r_die = meta["radius"], meta["die_radius"]
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        lo, hi = -1.1 * r_die, 1.1 * r_die
+        lines = ["dense packing from yade_ext bench_contact_loop", "", f"{len(rad)} atoms", "1 atom types",
+                 f"{lo:.9e} {hi:.9e} xlo xhi", f"{lo:.9e} {hi:.9e} ylo yhi", f"{z_low - R:.9e} {z_up + R:.9e} zlo zhi", "", "Atoms", ""]
+        lines += [f"{i + 1} 1 {2 * r:.12e} 2700 {c[0]:.12e} {c[1]:.12e} {c[2]:.12e}" for i, (c, r) in enumerate(zip(pos, rad))]
+        (work / "dense.data").write_text("\n".join(lines) + "\n")
+        (work / "bench.in").write_text(f"""atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+read_data dense.data
+neighbor {0.5 * R:.6e} bin
+neigh_modify delay 0
+hard_particles yes
+fix m1 all property/global youngsModulus peratomtype 70e9
+fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.1
+pair_style gran model hertz tangential history
+pair_coeff * *
+fix wbot all wall/gran model hertz tangential history primitive type 1 zplane {z_low:.9e}
+fix wtop all wall/gran model hertz tangential history primitive type 1 zplane {z_up:.9e}
+fix wcyl all wall/gran model hertz tangential history primitive type 1 zcylinder {r_die:.9e} 0.0 0.0
+timestep {O.dt:.9e}
+thermo {steps}
+run 100
+run {steps}
+""")
+        r = subprocess.run(["liggghts", "-in", "bench.in", "-echo", "none", "-log", "none"], cwd=work, capture_output=True, text=True,
+                           env={"PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"})
+        loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", r.stdout)
+        if r.returncode != 0 or len(loops) < 2:
+            raise SystemExit(f"bench_contact_loop: LIGGGHTS failed:\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
+        return float(loops[-1][0]) / steps
+
+
+def bandwidth():
+    """Bytes per second of a numpy copy of 256 MB (read + write), best of 3."""
+    a = np.ones(32 * 1024 * 1024)
+    c = np.empty_like(a)
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        np.copyto(c, a)
+        best = min(best, time.perf_counter() - t0)
+    return 2 * a.nbytes / best
+
+
+def worker():
+    meta = json.loads(META.read_text())
+    out = dict(threads=O.numThreads, n=len(meta["ids"]), density=meta["density"])
+    for kind in ("moving", "frozen"):
+        best = {}
+        for _ in range(b.repeats):
+            for loop in ("generic", "own"):
+                load(loop, kind == "moving", meta)
+                runner.run_steps(100)
+                wall, prof = timed(b.steps)
+                if loop not in best or wall < best[loop]["s"]:
+                    best[loop] = dict(s=wall, profile=prof, contacts=contacts(loop))
+        out[kind] = best
+    if O.numThreads == 1:
+        load("generic", False, meta)
+        out["liggghts_frozen_s"] = min(liggghts_frozen(meta, b.steps) or float("nan") for _ in range(b.repeats))
+        out["bandwidth_Bps"] = bandwidth()
+    print("BENCH " + json.dumps(out))
+
+
+def main():
+    if not META.is_file():
+        print(f"making the dense state ({b.nParticles} particles to D = {b.density}, generic path, not timed) ...", flush=True)
+        t0 = time.perf_counter()
+        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-j1", "-x", str(SCRIPT), "worker=-1", f"nParticles={b.nParticles}",
+                            f"density={b.density}"], capture_output=True, text=True)
+        if r.returncode != 0 or not META.is_file():
+            sys.exit(f"making the dense state failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+        print(f"  made in {time.perf_counter() - t0:.0f} s")
+    results = {}
+    for n in [int(x) for x in str(b.threads).split(",")]:
+        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", f"-j{n}", "-x", str(SCRIPT), "worker=1", f"nParticles={b.nParticles}",
+                            f"density={b.density}", f"steps={b.steps}", f"repeats={b.repeats}"],
+                           env=dict(os.environ, OMP_NUM_THREADS=str(n)), capture_output=True, text=True)
+        lines = [ln for ln in r.stdout.splitlines() if ln.startswith("BENCH ")]
+        if r.returncode != 0 or not lines:
+            sys.exit(f"worker with {n} threads failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+        results[n] = res = json.loads(lines[-1][6:])
+        N = res["n"]
+        print(f"{n} thread(s), {N} particles at relative density {res['density']:.3f}, {b.steps} steps, best of {b.repeats}:")
+        for kind in ("moving", "frozen"):
+            g, o = res[kind]["generic"], res[kind]["own"]
+            print(f"  {kind:6s}: generic {g['s'] * 1e6:8.1f} µs/step ({g['s'] / N * 1e6:.3f} µs per particle-step, {g['contacts']} contacts), "
+                  f"ours {o['s'] * 1e6:8.1f} µs/step ({o['s'] / N * 1e6:.3f}, {o['contacts']} contacts): generic / ours {g['s'] / o['s']:.2f}")
+            for name, v in o["profile"].items():
+                print(f"          ours: {name:32s} {v * 1e6:8.1f} µs/step")
+        if "liggghts_frozen_s" in res:
+            lf = res["liggghts_frozen_s"]
+            o = res["frozen"]["own"]
+            print(f"  LIGGGHTS 3.8 frozen: {lf * 1e6:8.1f} µs/step ({lf / N * 1e6:.3f} µs per particle-step): ours / LIGGGHTS "
+                  f"{o['s'] / lf:.2f} (goal <= 1.5)")
+            # per contact-step: the pair (24 B) and its record (~320 B), two bodies' gathered state (3 x 72 B)
+            # read, and the force buffers of both bodies (2 x 48 B) read and written; per particle-step the
+            # gather (state, ~200 B) and the reduction (~100 B)
+            per_contact, per_particle = 24 + 320 + 2 * 72 + 2 * 2 * 48, 300
+            floor = (per_contact * o["contacts"] + per_particle * N) / res["bandwidth_Bps"]
+            print(f"  memory-bandwidth floor of our loop: {floor * 1e6:.1f} µs/step ({res['bandwidth_Bps'] / 1e9:.1f} GB/s copy bandwidth; "
+                  f"{per_contact} B per contact-step, {per_particle} B per particle-step) against {o['s'] * 1e6:.1f} µs measured (frozen)")
+    if 1 in results and 2 in results:
+        for kind in ("moving", "frozen"):
+            print(f"  2 threads / 1 thread, ours {kind}: {results[1][kind]['own']['s'] / results[2][kind]['own']['s']:.2f}x faster "
+                  f"(goal >= 1.8); generic {results[1][kind]['generic']['s'] / results[2][kind]['generic']['s']:.2f}x")
+
+
+if b.worker == -1:
+    make_state()
+elif b.worker:
+    worker()
+else:
+    main()
