@@ -221,3 +221,12 @@ def test_bad_set_ups_are_named():
         runner.run_steps(1)
     with pytest.raises(ValueError, match="contact_loop"):
         engines.standard_engines(contact_loop="fast")
+
+
+def test_stored_die_reference_holds_on_our_loop():
+    """The 3D die's stored reference qs_small (60 particles pressed to 0.62 and unloaded: P(D),
+    springback, unloading stiffness, energy balance < 1e-4, its measured bands) run with
+    contactLoop='own' (a change of the summation order only, hence an allowed override)."""
+    from yade_ext import regression
+    summary, _ = regression.run_and_compare("die_3d", "qs_small", contactLoop="own")
+    assert summary["completed"]
