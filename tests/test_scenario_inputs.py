@@ -59,6 +59,10 @@ BAD = {
         ("restEnergyFraction", 1.0), ("restEnergyFraction", 0.0), ("nSlices", 0), ("nRings", 0), ("sampleInterval", 0.0),
         ("sampleInterval", 1.0), ("stateInterval", -1e-6), ("stateInterval", 1.0), ("vtkSnapshots", "True"),
         ("progressInterval", -1.0), ("checkpointInterval", -1.0), ("resume", 2), ("quiet", None),
+        ("coreRadius", -1.0), ("coreRadius", 14.0), ("coreRadius", 16.0), ("coreSegments", 2), ("coreStl", "/nonexistent.stl"),
+        ("coreMotion", "up"), ("wallFrictionLaw", "linear"), ("wallFrictionTable", "7.5:0.07,4.0:0.14"),
+        ("wallFrictionTable", "4.0:1.2"), ("wallFrictionTable", "4.0"), ("wallFrictionUpdate", 0), ("precompactDensity", 1.0),
+        ("precompactDensity", -0.1),
     ],
 }
 # parameters whose range depends on another parameter's value
@@ -68,6 +72,9 @@ BAD_COMBINED = [
     ("chain", dict(maxTime=1e-6, sampleInterval=2e-6), "sampleInterval"),
     ("assembly2d", dict(case="random", widthRadii=1.0), "widthRadii"),
     ("piston_die", dict(maxTime=1e-6, sampleInterval=2e-6), "sampleInterval"),
+    ("die3d", dict(precompactDensity=0.6), "precompactDensity"),  # a precompaction precedes impacts (quasi-static mode)
+    ("die3d", dict(mode="impact", doubleActing=True, coreMotion="withLower"), "coreMotion"),  # a core with a free punch
+    ("die3d", dict(die="square", dieRadius=6.0, coreRadius=4.5), "coreRadius"),  # 1.5 R to the square's sides
     ("die3d", dict(gearRootRadius=13.0, gearTipRadius=12.5), "gearTipRadius"),  # a gear's root above its tip
     ("die3d", dict(eject=True, unload=False), "eject"),  # the compact is pushed out only after unloading
     ("die3d", dict(doubleActing=True, mode="quasistatic"), "doubleActing"),  # a quasi-static lower punch is fixed

@@ -39,10 +39,11 @@ def particle_sizes_and_kinds(n, radius, small_fraction=0.0, small_radius_min=0.7
     return r, kind
 
 
-def loose_lattice(radii, profile, z_floor, gap=0.1, seed=1):
+def loose_lattice(radii, profile, z_floor, gap=0.1, seed=1, holes=()):
     """Centres (n x 3) for spheres of ``radii`` on a jittered simple cubic lattice inside ``profile``
-    above ``z_floor`` (module doc). Larger spheres are not favoured: radii are assigned to the
-    sites in the given order (already random). Returns (centres, height of the top of the lattice)."""
+    above ``z_floor`` (module doc), and outside every profile of ``holes`` (a core rod) by the same
+    clearance as from the wall. Larger spheres are not favoured: radii are assigned to the sites in
+    the given order (already random). Returns (centres, height of the top of the lattice)."""
     r = np.asarray(radii, dtype=float)
     if not 0 < gap < 1:
         raise ValueError(f"fillGap={gap} must be in (0, 1)")
@@ -59,6 +60,8 @@ def loose_lattice(radii, profile, z_floor, gap=0.1, seed=1):
     sites = np.column_stack([X.ravel(), Y.ravel()])
     clearance = rmax * (1 + gap)
     sites = sites[dies.signed_distance(sites, p) >= clearance] if len(sites) else sites
+    for hole in holes:
+        sites = sites[dies.signed_distance(sites, hole) <= -clearance] if len(sites) else sites
     if len(sites) == 0:
         raise ValueError(f"die too small: no lattice site of spacing {s:.3e} m fits in its cross-section")
     n = len(r)

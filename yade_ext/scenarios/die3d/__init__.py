@@ -19,6 +19,12 @@ Scene (axis z, lower punch face at z = 0):
   hammer mass, with a curved top face (a clump member of radius ``contactRadiusRatio`` R, as Paper
   C's piston) struck by the flat hammer, optionally through ``assists`` relaxation assists (each
   ``assistMassFraction`` of the hammer mass, curved top, flat bottom, stacked as in Paper C).
+- Core rod (``coreRadius`` > 0 or ``coreStl``; :mod:`~yade_ext.scenarios.die3d.tooling`): an inner
+  prismatic wall of facets on the axis, built like the die's and with its collision mask, so the
+  punches pass through it (annular punches); ``coreMotion`` 'fixed' or 'withLower' (moves with the
+  lower punch in the ejection). The fill places no particle in it; the cross-section A is the die's
+  minus the core's; the summary has the ejection friction of each wall and radial rings from the
+  core to the die wall.
 - Particles: ``nParticles`` spheres of radius ``radius`` (a fraction ``smallFraction`` smaller,
   uniform in [smallRadiusMin R, R); a fraction ``steelFraction`` steel; ``seed``), aluminium,
   ``friction`` (μ = 0.1) and ``adhesion`` (w = 0.5 J/m²) between particles.
@@ -65,6 +71,13 @@ particles' rotational energy too. After the last stroke, ``unload`` and ``eject`
 quasi-static mode; before the punches move kinematically, the hammers and assists are held and moved
 out of their way (farther than the punches can travel).
 
+Precompaction (``precompactDensity`` > 0, impact mode; :mod:`~yade_ext.scenarios.die3d.precompaction`):
+the industrial cycle, the upper punch pressed at ``punchSpeed`` to that density and held on the
+compact (not unloaded) until the first stroke. Die-wall friction (``wallFrictionLaw='density'``;
+:mod:`~yade_ext.scenarios.die3d.wall_friction`): μ of the die, core and punch contacts from a table
+of the compact's mean density (default: the Modnet round robin on Distaloy AE), set on the live
+contacts every ``wallFrictionUpdate`` state samples.
+
 Phases that did not finish: every phase records whether its end test was met before its time limit
 (``phases`` in the summary; ``completed``, ``unfinished_phases``). A quantity of a phase that did not
 finish (or did not run: ``maxTime`` ran out before it) is None with a ``*_reason`` beside it (a cut-off
@@ -87,8 +100,10 @@ The package, one role a module (each ``yade_ext.scenarios.die3d.<name>``): ``par
 ranges, declared runs), ``geometry`` (the die), ``fill`` (packing, settling, cache key, seeding),
 ``scene`` (bodies, engines, punches, hammers), ``sampling`` (the run's state and samples), ``phases``
 (loading, strokes, rests, unloading, ejection and their end tests), ``analysis`` (pure numpy: P(D),
-springback, unloading stiffness, ejection force, inertia number), ``output`` (summary, ParaView
-files), ``run`` (run, checkpoint, resume). The names below are the public API.
+springback, unloading stiffness, ejection force, inertia number, radial rings of a bushing),
+``output`` (summary, ParaView files), ``run`` (run, checkpoint, resume), ``tooling`` (the core rod and
+the checks of the tooling's geometry), ``precompaction`` (the press phase before the strokes),
+``wall_friction`` (the density-dependent die-wall friction). The names below are the public API.
 """
 from .analysis import at_density, loading_curve, unloading_crossing  # noqa: F401
 from .fill import (FILL_CODE, FILL_KEYS, fill, fill_cache_path, fill_from_positions, fill_key,  # noqa: F401

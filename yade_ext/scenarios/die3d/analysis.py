@@ -87,3 +87,24 @@ def relative_error_series(errors, scale):
     """``|balance error| / scale`` per sample (the scale: initial energy + input + largest ``|work|``;
     a scale of zero, nothing in the scene, divides by 1e-300)."""
     return np.abs(np.asarray(errors, dtype=float)) / max(scale, 1e-300)
+
+
+def annulus_rings(xy, radii, height, die_profile, core_profile, n_rings):
+    """Radial density rings of a compact around a core rod: ``n_rings`` rings of equal width from the
+    core's largest vertex radius to the die's, each the solid volume of the spheres whose centres lie
+    in it (a sphere counts entirely in the ring of its centre; a centre outside the range counts in
+    the nearest ring) over the ring's share of the compact's cross-section x ``height``: the die's
+    cross-section within the ring's outer radius minus within its inner one, minus the same of the
+    core (dies.area_within_radius, exact for polygons; the first ring from the core's wall). Returns (ring edges [m], relative densities)."""
+    from ... import dies
+    xy, radii = np.asarray(xy, dtype=float), np.asarray(radii, dtype=float)
+    r_in = float(np.hypot(core_profile[:, 0], core_profile[:, 1]).max())
+    r_out = float(np.hypot(die_profile[:, 0], die_profile[:, 1]).max())
+    edges = np.linspace(r_in, r_out, n_rings + 1)
+    d = np.clip(np.hypot(xy[:, 0], xy[:, 1]), r_in, r_out * (1 - 1e-12))
+    solid = np.histogram(d, bins=edges, weights=4.0 / 3.0 * np.pi * radii ** 3)[0]
+    within = np.array([dies.area_within_radius(die_profile, e) - dies.area_within_radius(core_profile, e) for e in edges])
+    # the compact's slivers inside r_in (between a polygonal core's faces and its vertex circle) belong
+    # to the first ring, as the spheres there are counted in it
+    within[0] = 0.0
+    return edges, solid / (np.diff(within) * height)

@@ -11,6 +11,7 @@ import numpy as np
 from ... import builders, codehash, dies, engines, materials, output, packing3d, runner, timestep
 from .geometry import LOWER_MASK, PARTICLE_MASK, add_die, die_geometry
 from .parameters import DEFAULTS, check
+from .tooling import check_tooling
 
 #: The code that decides a settled fill besides its parameters (yade_ext.codehash, relative to the
 #: repository): the fill and die geometry, the materials, packing, engines, integration and time
@@ -19,7 +20,8 @@ from .parameters import DEFAULTS, check
 #: law's sources were hashed, with a manual version number: fills cached before the law's
 #: tangential fix (issue 12) were served until the number was bumped; the table rows keep the fills
 #: they ran on as reference_data.
-FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geometry.py", "yade_ext/materials.py",
+FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geometry.py", "yade_ext/scenarios/die3d/tooling.py",
+             "yade_ext/materials.py",
              "yade_ext/packing3d.py", "yade_ext/dies.py", "yade_ext/engines.py", "yade_ext/runner.py", "yade_ext/builders.py",
              "yade_ext/timestep.py", "cpp/*.hpp", "cpp/*.cpp", "tools/yade-config.sh", "tools/yade-patches/*.patch")
 
@@ -59,7 +61,8 @@ def _time_step(radii, kinds, ft, powder="aluminium"):
 
 FILL_KEYS = ("die", "dieStl", "dieMesh", "dieRadius", "dieSegments", "gearTeeth", "gearRootRadius", "gearTipRadius", "nParticles",
              "radius", "smallFraction", "smallRadiusMin", "steelFraction", "powder", "seed", "friction", "wallFriction", "fillGap",
-             "fillGravity", "fillDamping", "fillTolerance", "fillQuenchChunks", "fillTimestepFactor", "fillMaxSteps")
+             "fillGravity", "fillDamping", "fillTolerance", "fillQuenchChunks", "fillTimestepFactor", "fillMaxSteps",
+             "coreRadius", "coreSegments", "coreStl")
 
 
 def fill_key(p, root=None):
@@ -71,6 +74,11 @@ def fill_key(p, root=None):
         if not Path(p.dieStl).is_file():
             raise ValueError(f"dieStl={p.dieStl!r}: no such file")
         d["dieStlHash"] = hashlib.sha256(Path(p.dieStl).read_bytes()).hexdigest()
+    if p.coreStl:
+        from pathlib import Path
+        if not Path(p.coreStl).is_file():
+            raise ValueError(f"coreStl={p.coreStl!r}: no such file")
+        d["coreStlHash"] = hashlib.sha256(Path(p.coreStl).read_bytes()).hexdigest()
     d["code"] = codehash.fingerprint(FILL_CODE, **({} if root is None else dict(root=root)))
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -126,21 +134,25 @@ def fill(p, progress=None):
     f = fill_cache_path(key)
     cache = f.parent
     profile, area, tris, stl = die_geometry(p)
+    core = check_tooling(p, profile)  # the die's size and the core rod, before a fill (even a cached one) is used
+    core_profile = None if core is None else core[0]
     if p.fillCache and f.is_file():
         with np.load(f) as z:
             return dict(centres=z["centres"], radii=z["radii"], kinds=[str(k) for k in z["kinds"]], top=float(z["top"]),
                         steps=int(z["steps"]), wall_clock_s=float(z["wall_clock_s"]), unbalanced=float(z["unbalanced"]),
-                        cached=True, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key)
+                        cached=True, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key, core_profile=core_profile)
     from yade import O, utils
     R = p.radius
     radii, kinds = packing3d.particle_sizes_and_kinds(p.nParticles, R, p.smallFraction, p.smallRadiusMin, p.steelFraction, p.seed)
-    centres, top = packing3d.loose_lattice(radii, profile, 0.0, p.fillGap, p.seed)
+    centres, top = packing3d.loose_lattice(radii, profile, 0.0, p.fillGap, p.seed, holes=() if core is None else (core_profile,))
     O.reset()
     mats = _particle_materials(p, elastic=True)
     wall = materials.loading_steel(label="die_fill", friction=p.wallFriction > 0, mu=p.wallFriction)
     for m in list(mats.values()) + [wall]:
         O.materials.append(m)
     add_die(profile, -2 * R, top + 2 * R, wall, tris, p.dieMesh)
+    if core is not None:
+        add_die(core_profile, -2 * R, top + 2 * R, wall)  # the core rod: a wall like the die's
     ext = float(np.abs(profile).max()) + 2 * R
     floor = utils.box((0, 0, -R), (ext, ext, R), material=wall, fixed=True)
     floor.groupMask = LOWER_MASK
@@ -199,7 +211,7 @@ def fill(p, progress=None):
              unbalanced=unb, collapse_steps=collapse_steps, max_speed_after_collapse=vmax, params=json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
     tmp.replace(f)
     return dict(centres=centres, radii=radii, kinds=kinds, top=top, steps=steps, wall_clock_s=wall_clock, unbalanced=unb,
-                cached=False, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key)
+                cached=False, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key, core_profile=core_profile)
 
 
 def fill_from_positions(centres, radii, kinds, profile, area=None, stl_triangles=None):

@@ -21,6 +21,8 @@ def die_geometry(p, work_dir=None):
             # a prism from z = 0 to 1 R: only the profile matters, the die's height is set by the scene
             dies.write_gear_stl(path, p.gearRootRadius * R, p.gearTipRadius * R, p.gearTeeth, 0.0, R)
         tris = dies.load_stl_triangles(path)
+        from .tooling import check_closed
+        check_closed(tris, f"dieStl={str(path)!r}")
         profile = dies.profile_from_triangles(tris)
         area = dies.mesh_cross_section_area(tris)
         if abs(area - dies.polygon_area(profile)) > 1e-6 * area:

@@ -35,7 +35,7 @@ def summarise(p, h, c, info):
     phase = np.array([r["phase"] for r in rows])
     A = h["area"]
     P = F_up / A
-    loading = np.array([ph == "loading" or ph.startswith("stroke") for ph in phase])
+    loading = np.array([ph in ("loading", "precompaction") or ph.startswith("stroke") for ph in phase])
     sel = analysis.loading_curve(D, loading)
     Ds = D[sel] if len(sel) else np.array([])
     gap = np.array([r["z_upper"] - r["z_lower"] for r in rows])
@@ -61,8 +61,12 @@ def summarise(p, h, c, info):
     # cross-section within it (in a gear die the outer ring holds the teeth and the steel between them)
     pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
     r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
-    ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"])
-    ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
+    if h.get("core_profile") is not None:  # a bushing: rings from the core rod to the die wall
+        ring_edges, ring_density = analysis.annulus_rings(pos[:, :2], h["radii"], final["z_upper"] - final["z_lower"],
+                                                          h["profile"], h["core_profile"], p.nRings)
+    else:
+        ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"])
+        ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
     # the recorder's punch, hammer and die-wall force histories (sampleInterval)
     s = h["series"].arrays()
     rec = _recorded(h, s)
@@ -100,13 +104,15 @@ def summarise(p, h, c, info):
         phases=phases, completed=not unfinished, unfinished_phases=list(unfinished),
         max_element_overlap_over_radius=float(max(r.get("element_overlap", 0.0) for r in rows)),
         parameters={k: getattr(p, k) for k in DEFAULTS},
-        largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p),
+        largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p), **_tooling_summary(p, h, c),
     )
     series = dict(t=t, density=D, upper_force=F_up, lower_force=F_low, die_force=F_die, pressure=P, max_overlap=ov,
                   coordination=Z, phase=phase.astype(str), stroke=np.array([r["stroke"] for r in rows]),
                   z_upper=np.array([r["z_upper"] for r in rows]), z_lower=np.array([r["z_lower"] for r in rows]),
                   slice_density=slices, slice_stress=stress, energy_error=err, loading_samples=sel,
                   element_overlap=np.array([r.get("element_overlap", 0.0) for r in rows]), **rec)
+    if h.get("core_facets"):
+        series["core_force"] = np.array([r["core_force"] for r in rows])
     return series, c.energy.arrays(), summary
 
 
@@ -118,6 +124,9 @@ def _recorded(h, s):
     rec = dict(rec_t=s["t"], rec_upper_force=s["fz"][:, 0], rec_lower_force=-s["fz"][:, 1], rec_upper_z=s["z"][:, 2],
                rec_upper_v=s["vz"][:, 2], rec_lower_z=s["z"][:, 3], rec_lower_v=s["vz"][:, 3],
                rec_gap=(s["z"][:, 0] - half) - (s["z"][:, 1] + half), rec_die_force=-s["fz"][:, -n_fac:].sum(axis=1))
+    if h.get("core_facets"):  # recorded just before the die's facets (scene.build)
+        n_core = len(h["core_facets"])
+        rec["rec_core_force"] = -s["fz"][:, -n_fac - n_core:-n_fac].sum(axis=1)
     col = 4
     if h["hammer"]:
         rec.update(rec_hammer_z=s["z"][:, col], rec_hammer_v=s["vz"][:, col])
@@ -166,6 +175,24 @@ def _press_curve(p, h, c, info, rec, unfinished):
         # at the full, constant speed: no inertia of the compact in it (the ramp's acceleration is over)
         steady = rec["rec_lower_force"][t >= t_full]
         out["ejection_sliding_force_N"] = float(np.mean(steady)) if len(steady) else None
+        # the friction of each wall against the compact pushed up (the wall's force on it points down)
+        walls = [("die_wall", rec["rec_die_force"])] + ([("core_rod", rec["rec_core_force"])] if "rec_core_force" in rec else [])
+        for name, f in walls:
+            out[f"ejection_{name}_force_N"] = analysis.ejection_force(-f[t >= t0])
+            out[f"ejection_{name}_sliding_force_N"] = float(np.mean(-f[t >= t_full])) if (t >= t_full).any() else None
+    return out
+
+
+def _tooling_summary(p, h, c):
+    """The core rod's area, the density after a precompaction, the density law's last wall μ."""
+    out = {}
+    if h.get("core_profile") is not None:
+        from ... import dies
+        out.update(core_area_m2=dies.polygon_area(h["core_profile"]), die_outer_area_m2=h["fill"]["area"])
+    if "precompact_density" in c.vars:
+        out["precompact_relative_density"] = c.vars["precompact_density"]
+    if h.get("wall_friction") is not None:
+        out["wall_friction_final_mu"] = h["wall_friction"]["mu"]
     return out
 
 
@@ -191,4 +218,4 @@ class VTKSnapshots:
         zu, zl = self.gap()
         comment = f"yade_ext die_3d {label} t={O.time:.6e} s upper_face_z={zu:.6e} m lower_face_z={zl:.6e} m"
         self.writer.spheres(h["ids"], what=dict(velocity="b.state.vel"), comment=comment)
-        self.writer.facets(h["facets"], comment=comment)
+        self.writer.facets(list(h["facets"]) + list(h.get("core_facets", [])), comment=comment)

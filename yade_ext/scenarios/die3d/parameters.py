@@ -18,6 +18,10 @@ DEFAULTS = params.Defaults(
     gearTeeth=12,              # teeth of the gear die
     gearRootRadius=13.0,       # [R]
     gearTipRadius=16.5,        # [R]
+    coreRadius=0.0,            # core rod (an inner prismatic wall on the die axis) radius [R]; 0 = no core rod
+    coreSegments=24,           # faces of the cylindrical core rod
+    coreStl="",                # path of a prismatic STL core rod (axis z, metres; its profile inside the die); overrides coreRadius
+    coreMotion="fixed",        # 'fixed' (held by the press) or 'withLower' (moves with the lower punch: ejection)
     nParticles=3000,           # spheres in the die
     radius=50e-6,              # R [m]
     smallFraction=0.0,         # fraction of smaller particles (radius uniform in [smallRadiusMin R, R))
@@ -29,7 +33,10 @@ DEFAULTS = params.Defaults(
     seed=1,                    # random sizes, kinds and lattice jitter of the fill
     friction=True,             # mu = 0.1 between particles
     adhesion=False,            # w = 0.5 J/m^2 between particles
-    wallFriction=0.1,          # mu of die-particle and punch-particle contacts
+    wallFriction=0.1,          # mu of die-particle and punch-particle contacts (wallFrictionLaw='constant')
+    wallFrictionLaw="constant",  # 'constant' (wallFriction) or 'density': mu of the die, core and punch contacts from wallFrictionTable at the compact's mean density
+    wallFrictionTable="4.0:0.14,7.5:0.07",  # density [g/cm^3]:mu points, linear between, clamped outside (default: Modnet round robin, Distaloy AE)
+    wallFrictionUpdate=1,      # the density law's mu is set on the live wall contacts every this many state samples (stateInterval)
     fillGap=0.05,               # lattice gap of the initial loose lattice [fraction of the diameter]
     fillGravity=2e5,           # artificial gravity of the fill [m/s^2]
     fillDamping=0.7,           # NewtonIntegrator damping while filling (only then)
@@ -49,6 +56,7 @@ DEFAULTS = params.Defaults(
     ejectRampTime=10e-6,       # [s] over which the ejection speed rises from 0 (0: started at once)
     ejectDistance=2.0,         # [R]
     compactionEnergy=5.0,      # [J/g] of powder, upper hammer
+    precompactDensity=0.0,     # impact mode: the upper punch first pressed at punchSpeed to this relative density (then held on the compact until the hammer strikes); 0 = none
     impactVelocity=10.0,       # [m/s]
     punchMassRatio=0.5,        # punch mass / hammer mass (impact mode)
     assists=0,                 # relaxation assists between hammer and upper punch
@@ -86,6 +94,10 @@ PARAMETER_RANGES = dict(
     gearTeeth=params.at_least(3),
     gearRootRadius=params.positive(),
     gearTipRadius=params.Range("gearRootRadius", None, low_open=True),  # a tooth has a height
+    coreRadius=params.non_negative(),
+    coreSegments=params.at_least(3),
+    coreStl=params.Validated(lambda v, p: _stl_path(v), "'' or the path of an existing STL file"),
+    coreMotion=params.Validated(lambda v, p: _core_motion(v, p), "'fixed' or 'withLower' (not with doubleActing=True)"),
     nParticles=params.at_least(1),
     radius=params.positive(),
     smallFraction=params.fraction(),
@@ -98,6 +110,10 @@ PARAMETER_RANGES = dict(
     friction=params.flag(),
     adhesion=params.flag(),
     wallFriction=params.non_negative(),
+    wallFrictionLaw=params.OneOf("constant", "density"),
+    wallFrictionTable=params.Validated(lambda v, p: _friction_table(v), "density:mu pairs, e.g. '4.0:0.14,7.5:0.07', "
+                                       "densities increasing [g/cm^3], 0 <= mu < 1"),
+    wallFrictionUpdate=params.at_least(1),
     fillGap=params.non_negative(),
     fillGravity=params.positive(),
     fillDamping=params.interval(0, 1, high_open=True),
@@ -119,6 +135,7 @@ PARAMETER_RANGES = dict(
     ejectRampTime=params.non_negative(),
     ejectDistance=params.non_negative(),
     compactionEnergy=params.positive(),
+    precompactDensity=params.Validated(lambda v, p: _precompact(v, p), "0 or a relative density in (0, 1) (mode='impact')"),
     impactVelocity=params.positive(),
     punchMassRatio=params.positive(),
     assists=params.interval(0, 6, integer=True),
@@ -164,14 +181,38 @@ def _flag_needing(v, p, name, condition, needs):
         raise ValueError(f"{name}=True needs {needs}")
 
 
+def _core_motion(v, p):
+    if v not in ("fixed", "withLower"):
+        raise ValueError("not 'fixed' or 'withLower'")
+    if v == "withLower" and p.doubleActing:
+        raise ValueError("a core rod moving with a free (double-acting) lower punch is not modelled")
+
+
+def _friction_table(v):
+    from .wall_friction import parse_table
+    parse_table(v)
+
+
+def _precompact(v, p):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < 1:
+        raise ValueError("not 0 or a relative density in (0, 1)")
+    if v > 0 and p.mode != "impact":
+        raise ValueError("precompaction precedes impact strokes: needs mode='impact' (the quasi-static mode is a press already)")
+
+
 def state_interval(p):
     """The interval of the state samples [s]: ``stateInterval``, or 1 µs quasi-static, 0.1 µs impact."""
     return p.stateInterval or (0.1e-6 if p.mode == "impact" else 1e-6)
 
 
 def check(p):
-    """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES (nothing is built)."""
-    return params.check_ranges(p, PARAMETER_RANGES)
+    """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES, or a core rod that does
+    not fit in a cylinder or square die (:func:`~yade_ext.scenarios.die3d.tooling.check_core_radius`;
+    an STL die or core is checked when it is read, before the fill) (nothing is built)."""
+    params.check_ranges(p, PARAMETER_RANGES)
+    from .tooling import check_core_radius
+    check_core_radius(p)
+    return p
 
 
 FULL_TABLE = "die_3d.table"

@@ -4,6 +4,7 @@ start, its end test and its finish. Whether each phase finished (its end test me
 limit) is kept in ``c.vars['phases']``: a quantity of a phase that did not finish is not reported
 (:mod:`~yade_ext.scenarios.die3d.output`)."""
 from .sampling import shift_element
+from .tooling import follow_lower
 
 #: how far the upper punch is lifted for the ejection [R]: clear of the compact
 EJECT_LIFT = 20.0
@@ -127,10 +128,13 @@ def _phases(p, c):
                              lambda c: (f"relative density {c.density():.4f} / {p.targetDensity}", c.density(), p.targetDensity),
                              finish=loaded))
     else:
+        if p.precompactDensity > 0:  # the industrial cycle: a press stroke to a density first
+            from .precompaction import precompaction_phase
+            phases.append(precompaction_phase(p, c, _Phase))
         for k in range(p.strokes):
             def strike(c, k=k):
                 c.stroke = k + 1
-                if k > 0:
+                if k > 0 or p.precompactDensity > 0:  # punches held: after a stroke, or after the precompaction
                     c.release(h["upper"])
                     if p.doubleActing:
                         c.release(h["lower"])
@@ -195,11 +199,13 @@ def _phases(p, c):
             t = O.time - c.vars["t_eject"] + c.chunk * O.dt  # the speed of the coming chunk
             f = 1.0 if not p.ejectRampTime > 0 else min(1.0, t / p.ejectRampTime)
             O.bodies[h["lower"]["id"]].state.vel = (0, 0, f * p.ejectSpeed)
+            follow_lower(c)  # a core rod moving with the lower punch (coreMotion='withLower')
             if f >= 1.0 and "t_full_speed" not in c.vars:
                 c.vars["t_full_speed"] = O.time
 
         def ejected(c, ok):
             O.bodies[h["lower"]["id"]].state.vel = (0, 0, 0)
+            follow_lower(c)
         phases.append(_Phase("ejection", lambda c: c.gap()[1] >= c.vars["eject_target"], lambda c: p.maxTime,
                              lambda c: (f"lower punch {(c.gap()[1] - c.vars['z_start']) / R:.2f} / {p.ejectDistance} R",
                                         c.gap()[1], c.vars["eject_target"]), start=eject, finish=ejected, during=ramp))

@@ -8,7 +8,9 @@ import time
 import numpy as np
 
 from ... import energy, packing3d, recorders, runner
+from . import wall_friction
 from .parameters import state_interval
+from .tooling import core_force
 
 
 class Progress:
@@ -160,6 +162,8 @@ class Compaction:
                               slice_density=(vs / vol_slice).astype(np.float32), slice_stress=slice_stress.astype(np.float32),
                               energy_error=bal, e_in=self.e_in, work=h["work"].work,
                               element_overlap=self.element_overlap() / p.radius))
+        if h.get("core_facets"):
+            self.rows[-1]["core_force"] = core_force(h)
 
     def element_overlap(self):
         """The largest overlap [m] of a contact between two loading elements (punch, assists, hammers)."""
@@ -187,6 +191,7 @@ class Compaction:
             runner.run_steps(self.chunk)
             if during is not None:
                 during()
+            wall_friction.update(self)  # the density law's die-wall friction (a no-op with the constant law)
             self.sample()
             text, value, target = describe()
             self.progress(phase, text, value, target)

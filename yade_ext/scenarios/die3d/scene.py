@@ -8,6 +8,8 @@ from ... import builders, engines, materials, recorders, runner, timestep
 from .fill import _add_particles, _particle_materials, fill
 from .geometry import FIRST_ELEMENT_BIT, LOWER_MASK, UPPER_MASK, add_die
 from .parameters import check
+from .tooling import core_geometry
+from .wall_friction import apply_mu, setup_wall_friction
 
 
 def build(p, fill_result=None, progress=None):
@@ -18,6 +20,9 @@ def build(p, fill_result=None, progress=None):
     R = p.radius
     centres, radii, kinds, top = fr["centres"], fr["radii"], fr["kinds"], fr["top"]
     profile, area = fr["profile"], fr["area"]
+    core = core_geometry(p)  # the core rod (tooling module): the compact's cross-section is the die's minus the core's
+    if core is not None:
+        area = area - core[1]
     O.reset()
     mats = _particle_materials(p)
     wall = materials.loading_steel(label="die", friction=p.wallFriction > 0, mu=p.wallFriction)
@@ -28,6 +33,7 @@ def build(p, fill_result=None, progress=None):
     powder_mass = float(sum(O.bodies[i].state.mass for i in ids))
     die_top = top + max(4 * R, (p.ejectDistance + 2) * R if p.eject else 0.0)
     facets = add_die(profile, -2 * R, die_top, wall, fr["stl_triangles"], p.dieMesh)
+    core_facets = [] if core is None else add_die(core[0], -2 * R, die_top, wall)
     ext = float(np.abs(profile).max()) + 2 * R
     half = (ext, ext, R)
     impact = p.mode == "impact"
@@ -72,9 +78,10 @@ def build(p, fill_result=None, progress=None):
     if lower_hammer:
         record.append(lower_hammer["id"])
     record += [e["id"] for e in stack]
-    record += facets
+    record += core_facets + facets  # the die's facets last (output._recorded)
     series = recorders.ParticleSeries(record, p.sampleInterval)
-    work = punch_work([upper, lower])
+    work = punch_work([upper, lower], core_facets)
+    wall_law = setup_wall_friction(p, wall, powder_mass / (area * top))
     from yade.wrapper import StabilityCheck
     # the time step against the contacts that exist, every 100 steps (the start-of-run check below
     # assumes overlaps of 0.2 R; dense compaction reaches 0.6 R)
@@ -88,6 +95,8 @@ def build(p, fill_result=None, progress=None):
     O.dt = 0.0
     runner.run_steps(1)
     O.dt = dt
+    if wall_law is not None:  # the fill's contacts with the walls take the law's mu at once
+        apply_mu(wall_law["mu"], facets + core_facets + [upper["flat"], lower["flat"]])
     e_hammers = 0.0
     if hammer:
         e_hammers += 0.5 * M * p.impactVelocity ** 2
@@ -96,14 +105,17 @@ def build(p, fill_result=None, progress=None):
     return dict(ids=ids, radii=np.asarray(radii), kinds=kinds, facets=facets, upper=upper, lower=lower, hammer=hammer,
                 lower_hammer=lower_hammer, stack=stack, series=series, record=record, work=work, profile=profile, area=area,
                 solid_volume=solid_volume, powder_mass=powder_mass, fill=fr, fill_top=top, hammer_mass=M, die_top=die_top,
-                half=half, e_stroke=e_hammers)
+                half=half, e_stroke=e_hammers, core_facets=core_facets, core_profile=None if core is None else core[0],
+                wall_friction=wall_law)
 
 
-def punch_work(elements):
+def punch_work(elements, facets=()):
     """The C++ KinematicWork engine summing, every step, the work -F . v dt done by the punches
     while they are moved kinematically (non-dynamic with a velocity): F the contact force on each of
     a punch's faces (the flat one on the compact and, for a clump, the curved one a hammer may still
-    touch), v the punch's velocity."""
+    touch), v the punch's velocity; and of kinematic ``facets`` (a core rod moving with a punch:
+    zero while it is fixed)."""
     from yade.wrapper import KinematicWork
     faces = [(f, e["id"]) for e in elements for f in (e["flat"], e["curved"]) if f is not None]
+    faces += [(f, f) for f in facets]
     return KinematicWork(ids=[f for f, _ in faces], velocityOf=[i for _, i in faces], label="punchWork")
