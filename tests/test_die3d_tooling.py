@@ -60,6 +60,27 @@ def test_annulus_rings_of_a_uniform_grid_have_the_grid_fraction():
     assert_allclose(edges[[0, -1]], [5.0, 15.0], rtol=1e-12)
 
 
+def test_annulus_rings_keep_the_solid_volume_of_large_spheres():
+    """Spheres as large as the rings are wide (radius 1 in rings of width 2): the rings' densities
+    weighted by their areas give back the compact's mean density (volume conserved, 1e-12), and a
+    layer of spheres centred on a ring boundary puts half its volume in each of the two rings (the
+    volume is shared by the rings it spans, not put where the centre is)."""
+    die, core = dies.regular_polygon(15.0, 48), dies.regular_polygon(5.0, 24)
+    rng = np.random.default_rng(3)
+    ang, rad = rng.uniform(0, 2 * math.pi, 300), rng.uniform(6.2, 13.8, 300)
+    xy = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
+    r = np.full(300, 1.0)
+    annulus = dies.polygon_area(die) - dies.polygon_area(core)
+    edges, D = analysis.annulus_rings(xy, r, 4.0, die, core, 5)
+    area = np.diff([0.0] + [dies.area_within_radius(die, e) - dies.area_within_radius(core, e) for e in edges[1:]])
+    assert_allclose((D * area).sum() / annulus, 300 * 4 / 3 * math.pi / (annulus * 4.0), rtol=1e-12)
+    layer = 9.0 * np.column_stack([np.cos(np.arange(25) * 2 * math.pi / 25), np.sin(np.arange(25) * 2 * math.pi / 25)])
+    _, one = analysis.annulus_rings(layer, np.full(25, 1.0), 2.0, die, core, 5)
+    # the layer's centres on the boundary r = 9 between rings [7, 9] and [9, 11]: half its volume in each
+    assert_allclose(one[1] * area[1], one[2] * area[2], rtol=1e-9)
+    assert one[0] == 0 and one[3:].sum() == 0
+
+
 # --- bad input ----------------------------------------------------------------------------------
 
 def _stl(path, triangles):
@@ -235,3 +256,21 @@ def test_a_sliding_sphere_follows_a_changed_friction_coefficient():
         ratio = slide_and_read()
         print(f"mu {mu}: |Ft|/|Fn| = {ratio:.12f}")
         assert ratio == pytest.approx(mu, rel=1e-9)
+
+
+def test_density_law_sets_the_table_mu_on_every_live_wall_contact():
+    """Iron powder pressed to 0.70 with wallFrictionLaw='density' (60 particles, die 3 R): at the end
+    every live contact of the die's facets and the punch faces carries the table's μ at the compact's
+    mean density of the last update (powder mass / (A x gap), g/cm^3), below the fill's μ of 0.14."""
+    from yade import O
+    p = params(nParticles=60, dieRadius=3.0, powder="iron", wallFrictionLaw="density", targetDensity=0.70, punchSpeed=5.0,
+               unload=False)
+    h, s, e, summary = die3d.run(p)
+    rho = h["powder_mass"] / (h["area"] * (s["z_upper"][-1] - s["z_lower"][-1])) * 1e-3
+    mu = float(np.interp(rho, [4.0, 7.5], [0.14, 0.07]))
+    live = [I.phys.tangensOfFrictionAngle for b in h["facets"] + [h["upper"]["flat"], h["lower"]["flat"]]
+            for I in O.interactions.withBody(b) if I.isReal]
+    print(f"rho {rho:.3f} g/cm3, mu {mu:.4f}, {len(live)} wall contacts, summary mu {summary['wall_friction_final_mu']:.4f}")
+    assert len(live) > 20 and mu < 0.12
+    assert_allclose(live, mu, rtol=1e-12)
+    assert_allclose(summary["wall_friction_final_mu"], mu, rtol=1e-12)

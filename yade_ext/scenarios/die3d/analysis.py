@@ -91,20 +91,25 @@ def relative_error_series(errors, scale):
 
 def annulus_rings(xy, radii, height, die_profile, core_profile, n_rings):
     """Radial density rings of a compact around a core rod: ``n_rings`` rings of equal width from the
-    core's largest vertex radius to the die's, each the solid volume of the spheres whose centres lie
-    in it (a sphere counts entirely in the ring of its centre; a centre outside the range counts in
-    the nearest ring) over the ring's share of the compact's cross-section x ``height``: the die's
-    cross-section within the ring's outer radius minus within its inner one, minus the same of the
-    core (dies.area_within_radius, exact for polygons; the first ring from the core's wall). Returns (ring edges [m], relative densities)."""
-    from ... import dies
+    core's largest vertex radius to the die's, each the solid volume of the spheres in it over the
+    ring's share of the compact's cross-section x ``height``. A sphere's volume is shared among the
+    rings it spans as if each ring boundary were a plane at that distance from the axis (exact caps,
+    packing3d.cap_volume_below; the boundary's curvature neglected, an error of order R / radius):
+    rings narrower than a particle do not read the layering of the centres; what lies inside the
+    first or beyond the last boundary counts in the first / last ring. The ring's area is the die's
+    cross-section within its outer radius minus within its inner one, minus the same of the core
+    (dies.area_within_radius, exact for polygons; the first ring from the core's wall). Returns
+    (ring edges [m], relative densities)."""
+    from ... import dies, packing3d
     xy, radii = np.asarray(xy, dtype=float), np.asarray(radii, dtype=float)
     r_in = float(np.hypot(core_profile[:, 0], core_profile[:, 1]).max())
     r_out = float(np.hypot(die_profile[:, 0], die_profile[:, 1]).max())
     edges = np.linspace(r_in, r_out, n_rings + 1)
-    d = np.clip(np.hypot(xy[:, 0], xy[:, 1]), r_in, r_out * (1 - 1e-12))
-    solid = np.histogram(d, bins=edges, weights=4.0 / 3.0 * np.pi * radii ** 3)[0]
+    d = np.hypot(xy[:, 0], xy[:, 1])
+    below = [0.0] + [float(packing3d.cap_volume_below(e, d, radii).sum()) for e in edges[1:-1]]
+    below.append(float(np.sum(4.0 / 3.0 * np.pi * radii ** 3)))
     within = np.array([dies.area_within_radius(die_profile, e) - dies.area_within_radius(core_profile, e) for e in edges])
     # the compact's slivers inside r_in (between a polygonal core's faces and its vertex circle) belong
-    # to the first ring, as the spheres there are counted in it
+    # to the first ring, as the volume there is counted in it
     within[0] = 0.0
-    return edges, solid / (np.diff(within) * height)
+    return edges, np.diff(below) / (np.diff(within) * height)

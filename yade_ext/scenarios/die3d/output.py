@@ -184,7 +184,8 @@ def _press_curve(p, h, c, info, rec, unfinished):
 
 
 def _tooling_summary(p, h, c):
-    """The core rod's area, the density after a precompaction, the density law's last wall μ."""
+    """The core rod's area, the density after a precompaction, the density law's wall μ at the end
+    (frozen in the ejection) and its smallest value (at the largest density)."""
     out = {}
     if h.get("core_profile") is not None:
         from ... import dies
@@ -192,7 +193,8 @@ def _tooling_summary(p, h, c):
     if "precompact_density" in c.vars:
         out["precompact_relative_density"] = c.vars["precompact_density"]
     if h.get("wall_friction") is not None:
-        out["wall_friction_final_mu"] = h["wall_friction"]["mu"]
+        law = h["wall_friction"]
+        out.update(wall_friction_final_mu=law["mu"], wall_friction_min_mu=law.get("mu_min", law["mu"]))
     return out
 
 

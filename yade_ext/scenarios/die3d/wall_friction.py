@@ -84,11 +84,13 @@ def apply_mu(mu, bodies, material=None):
 
 
 def update(c):
-    """Every ``wallFrictionUpdate``-th call (one per state sample, sampling.Compaction.advance): μ
-    from the compact's mean density on the wall contacts (module doc)."""
+    """Every ``wallFrictionUpdate``-th call (one per state sample, sampling.Compaction.advance) but in
+    the ejection: μ from the compact's mean density on the wall contacts (module doc)."""
     from yade import O
     law = c.h.get("wall_friction")
-    if law is None:
+    # in the ejection the upper punch is lifted away and the gap no longer bounds the compact: mu
+    # stays that of the compact's last density (output takes the final density there too)
+    if law is None or c.phase == "ejection":
         return
     law["updates"] += 1
     if (law["updates"] - 1) % c.p.wallFrictionUpdate:
@@ -96,5 +98,6 @@ def update(c):
     zu, zl = c.gap()
     rho = c.h["powder_mass"] / (c.h["area"] * (zu - zl)) * 1e-3  # g/cm^3
     law["mu"] = mu_of_density(rho, law["table"])
+    law["mu_min"] = min(law.get("mu_min", law["mu"]), law["mu"])
     wall = next(m for m in O.materials if m.label == "die")
     apply_mu(law["mu"], wall_bodies(c.h), wall)
