@@ -274,3 +274,24 @@ def test_density_law_sets_the_table_mu_on_every_live_wall_contact():
     assert len(live) > 20 and mu < 0.12
     assert_allclose(live, mu, rtol=1e-12)
     assert_allclose(summary["wall_friction_final_mu"], mu, rtol=1e-12)
+
+
+def test_core_rod_moving_with_the_lower_punch_in_the_ejection():
+    """coreMotion='withLower' (100 particles, die 5 R, core 1.5 R, pressed to 0.58, unloaded, ejected
+    by 0.5 R): the core's facets travel with the lower punch (displacements equal to 1e-9 R), the
+    energy balance closes within 1e-4 of the largest input with the core's work counted."""
+    from yade import O
+    p = params(**SMALL_BUSHING, coreMotion="withLower", targetDensity=0.58, punchSpeed=10.0, eject=True, ejectDistance=0.5,
+               ejectSpeed=2.0, ejectRampTime=2e-6)
+    h = die3d.build(p)
+    z_core0 = O.bodies[h["core_facets"][0]].state.pos[2]
+    z_low0 = O.bodies[h["lower"]["id"]].state.pos[2]
+    h, s, e, summary = die3d.run(p, fill_result=h["fill"])
+    assert summary["completed"], summary["unfinished_phases"]
+    moved_core = O.bodies[h["core_facets"][0]].state.pos[2] - z_core0
+    moved_lower = O.bodies[h["lower"]["id"]].state.pos[2] - z_low0
+    print(f"lower punch moved {moved_lower / R:.4f} R, core {moved_core / R:.4f} R, energy balance "
+          f"{summary['energy_balance_rel_error']:.2e}, core work share {summary['punch_work_J']:.3e} J")
+    assert moved_lower >= 0.5 * R
+    assert abs(moved_core - moved_lower) < 1e-9 * R
+    assert summary["energy_balance_rel_error"] < 1e-4
