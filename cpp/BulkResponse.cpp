@@ -1,6 +1,7 @@
 #include "BulkResponse.hpp"
 #include "BulkResponseFormulas.hpp"
 #include "ElastoPlasticAdhesive.hpp"
+#include "SphereContactLoop.hpp"
 #include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
@@ -75,31 +76,53 @@ void BulkResponse::gather()
 		if (!m[0] && !m[1]) continue; // no bulk side
 		auto* geom = dynamic_cast<ScGeom*>(I->geom.get());
 		if (!geom || !phys->valid) continue;
-		const Real R[2]  = { bodyRadius[id[0]], bodyRadius[id[1]] };
-		const Real h     = geom->penetrationDepth;
-		Contact    c     = { I.get(), { -1, -1 }, { R[0] == 0, R[1] == 0 } };
-		const bool pair  = R[0] > 0 && R[1] > 0;
-		const Real d     = R[0] + R[1] - h; // centre distance of a sphere pair
-		for (int k = 0; k < 2; ++k) {
-			if (!m[k]) continue;
-			const Real Ri = R[k], Rj = R[1 - k];
-			Side       s;
-			s.body = id[k];
-			// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
-			s.lawArea = ::epa::bulk::pi<Real>() * phys->contactRadius * phys->contactRadius;
-			if (pair) {
-				s.c = Ri - ::epa::bulk::radicalPlaneDistance(Ri, Rj, d);
-				s.s = ::epa::bulk::radicalPlaneShare(Ri, Rj, d);
-			} else {
-				s.c = h; // the flat body's surface
-				s.s = 1;
-			}
-			c.side[k] = static_cast<int>(sides.size());
-			sidesOfBody[s.body].push_back(c.side[k]);
-			sides.push_back(s);
-		}
-		contacts.push_back(c);
+		const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
+		Contact    c    = { I.get(), -1, { id[0], id[1] }, { -1, -1 }, { R[0] == 0, R[1] == 0 } };
+		addSides(c, m, R, geom->penetrationDepth, phys->contactRadius);
 	}
+	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each)
+	if (auto* loop = SphereContactLoop::mutableOf(*scene)) {
+		const auto& pairs   = loop->pairs();
+		auto&       records = loop->mutableRecords();
+		for (size_t k = 0; k < pairs.size(); ++k) {
+			auto& r         = records[k];
+			r.bulkForce     = 0;
+			r.bulkStiffness = 0;
+			if (!pairs[k].active || !pairs[k].valid) continue;
+			const Body::id_t                id[2] = { pairs[k].id1, pairs[k].id2 };
+			const ElastoPlasticAdhesiveMat* m[2]  = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
+			if (!m[0] && !m[1]) continue;
+			const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
+			Contact    c    = { nullptr, long(k), { id[0], id[1] }, { -1, -1 }, { false, false } };
+			addSides(c, m, R, r.v.overlap, r.v.contactRadius);
+		}
+	}
+}
+
+// The sides of one contact (h its overlap, a the thesis's contact radius), one per bulk sphere.
+void BulkResponse::addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius)
+{
+	const bool pair = R[0] > 0 && R[1] > 0;
+	const Real d    = R[0] + R[1] - h; // centre distance of a sphere pair
+	for (int k = 0; k < 2; ++k) {
+		if (!m[k]) continue;
+		const Real Ri = R[k], Rj = R[1 - k];
+		Side       s;
+		s.body = c.id[k];
+		// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
+		s.lawArea = ::epa::bulk::pi<Real>() * contactRadius * contactRadius;
+		if (pair) {
+			s.c = Ri - ::epa::bulk::radicalPlaneDistance(Ri, Rj, d);
+			s.s = ::epa::bulk::radicalPlaneShare(Ri, Rj, d);
+		} else {
+			s.c = h; // the flat body's surface
+			s.s = 1;
+		}
+		c.side[k] = static_cast<int>(sides.size());
+		sidesOfBody[s.body].push_back(c.side[k]);
+		sides.push_back(s);
+	}
+	contacts.push_back(c);
 }
 
 void BulkResponse::updateParticles()
@@ -173,15 +196,13 @@ void BulkResponse::updateParticles()
 
 void BulkResponse::applyForces()
 {
-	const long nc = static_cast<long>(contacts.size());
+	const long         nc   = static_cast<long>(contacts.size());
+	SphereContactLoop* loop = SphereContactLoop::mutableOf(*scene);
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(static)
 #endif
 	for (long ic = 0; ic < nc; ++ic) {
-		const Contact& c    = contacts[ic];
-		Interaction&   I    = *c.I;
-		auto*          phys = static_cast<ElastoPlasticAdhesivePhys*>(I.phys.get());
-		const auto*    geom = static_cast<const ScGeom*>(I.geom.get());
+		const Contact& c = contacts[ic];
 		Real           F = 0, k = 0;
 		for (int j = 0; j < 2; ++j) {
 			if (c.side[j] < 0) continue;
@@ -191,18 +212,30 @@ void BulkResponse::applyForces()
 			F += pressure[s.body] * A * s.s;
 			k += stiffnessRow[s.body] * A * std::abs(s.s);
 		}
-		phys->bulkForce     = F;
-		phys->bulkStiffness = k;
+		Vector3r normal, contactPoint;
+		if (c.I) {
+			auto*       phys = static_cast<ElastoPlasticAdhesivePhys*>(c.I->phys.get());
+			const auto* geom = static_cast<const ScGeom*>(c.I->geom.get());
+			phys->bulkForce     = F;
+			phys->bulkStiffness = k;
+			normal              = geom->normal;
+			contactPoint        = geom->contactPoint;
+		} else {
+			auto& r         = loop->mutableRecords()[c.pair];
+			r.bulkForce     = F;
+			r.bulkStiffness = k;
+			normal          = r.normal;
+			contactPoint    = r.contactPoint;
+		}
 		if (F == 0) continue;
-		const Vector3r f = F * geom->normal; // on body 2, away from body 1
-		scene->forces.addForce(I.getId2(), f);
-		scene->forces.addForce(I.getId1(), -f);
+		const Vector3r f = F * normal; // on body 2, away from body 1
+		scene->forces.addForce(c.id[1], f);
+		scene->forces.addForce(c.id[0], -f);
 		// a sphere's force is central; a flat body takes the torque of the force at the contact point
 		for (int j = 0; j < 2; ++j) {
 			if (!c.flat[j]) continue;
-			const Body::id_t id  = j == 0 ? I.getId1() : I.getId2();
-			const Vector3r   arm = geom->contactPoint - Body::byId(id, scene)->state->pos;
-			scene->forces.addTorque(id, arm.cross(j == 0 ? Vector3r(-f) : f));
+			const Vector3r arm = contactPoint - Body::byId(c.id[j], scene)->state->pos;
+			scene->forces.addTorque(c.id[j], arm.cross(j == 0 ? Vector3r(-f) : f));
 		}
 	}
 }

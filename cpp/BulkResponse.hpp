@@ -50,7 +50,9 @@ class BulkResponse : public GlobalEngine {
 		Real       lawArea; // pi a^2 of the thesis's law at this contact [m^2]
 	};
 	struct Contact {
-		Interaction* I;
+		Interaction* I;       // a contact of the interaction container, or nullptr for
+		long         pair;    // a particle pair of SphereContactLoop (its index there), -1 otherwise
+		Body::id_t   id[2];
 		int          side[2]; // index in sides of body 1's and body 2's side, -1 if it has none
 		bool         flat[2]; // body k is not a sphere
 	};
@@ -65,6 +67,7 @@ class BulkResponse : public GlobalEngine {
 	int                                  energyIx = -1;
 	bool                                 anyBulkMaterial() const;
 	void                                 gather();
+	void                                 addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius);
 	void                                 updateParticles();
 	void                                 applyForces();
 

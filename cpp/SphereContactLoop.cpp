@@ -147,12 +147,6 @@ void SphereContactLoop::setUp()
 		if (!b) continue;
 		const auto* m = particleMaterial(*b);
 		if (m && b->groupMask == mask && mask != 0) {
-			if (m->highDensity != "none") {
-				std::ostringstream o;
-				o << "SphereContactLoop: body " << b->id << " has highDensity='" << m->highDensity
-				  << "', which this loop does not handle yet: use the generic InteractionLoop (yade_ext.engines.standard_engines(contact_loop='generic'))";
-				throw std::invalid_argument(o.str());
-			}
 			localOf[b->id] = int(particleIds.size());
 			particleIds.push_back(b->id);
 			particleBodies.push_back(b.get());
@@ -237,6 +231,8 @@ void SphereContactLoop::importGenericContacts()
 		q.normal                  = same ? geom->normal : Vector3r(-geom->normal);
 		q.contactPoint            = geom->contactPoint;
 		q.active                  = true;
+		q.bulkForce               = phys->bulkForce;
+		q.bulkStiffness           = phys->bulkStiffness;
 		q.body1                   = Body::byId(id1, scene);
 		q.body2                   = Body::byId(id2, scene);
 		parked[key(id1, id2)]     = q;
@@ -293,6 +289,8 @@ void SphereContactLoop::parkAll()
 		q.normal       = pairRecords[k].normal;
 		q.contactPoint = pairRecords[k].contactPoint;
 		q.active       = p.active;
+		q.bulkForce     = pairRecords[k].bulkForce;
+		q.bulkStiffness = pairRecords[k].bulkStiffness;
 		q.body1        = particleRefs[p.a];
 		q.body2        = particleRefs[p.b];
 		parked[key(p.id1, p.id2)] = q;
@@ -342,6 +340,8 @@ void SphereContactLoop::rebuild()
 				r.v            = pk->second.v;
 				r.normal       = pk->second.normal;
 				r.contactPoint = pk->second.contactPoint;
+				r.bulkForce     = pk->second.bulkForce;
+				r.bulkStiffness = pk->second.bulkStiffness;
 				p.active       = pk->second.active;
 				p.hasHistory   = true;
 			}
@@ -447,6 +447,7 @@ void SphereContactLoop::newContact(size_t k)
 		fresh.frictionDissipation = r.v.frictionDissipation;
 	}
 	r.v          = fresh;
+	r.bulkForce = r.bulkStiffness = 0; // a new Phys on the generic path
 	p.hasHistory = true;
 }
 
@@ -548,7 +549,7 @@ void SphereContactLoop::action()
                                         + epa::inverseTangentialMass(*bodies[particleIds[b]], r.contactPoint, scene);
 			};
 			const epa::StepStatus status = epa::advanceContact(
-			        r.k, r.v, e, h, FtRotated, du, Real(0), p.frictionModel, dt, slidingStopFraction, keepSeparated, track, inverseMass);
+			        r.k, r.v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, dt, slidingStopFraction, keepSeparated, track, inverseMass);
 			if (status == epa::StepStatus::NonFiniteForce) {
 				std::ostringstream o;
 				o << "ElastoPlasticAdhesive: non-finite normal force between bodies " << particleIds[a] << " and " << particleIds[b] << " (h=" << h
@@ -639,6 +640,8 @@ void SphereContactLoop::preSave(SphereContactLoop&)
 			savedRecords.push_back(r.normal[d]);
 		for (int d = 0; d < 3; ++d)
 			savedRecords.push_back(r.contactPoint[d]);
+		savedRecords.push_back(r.bulkForce);
+		savedRecords.push_back(r.bulkStiffness);
 		pack(savedRecords, r.v);
 	}
 	for (const auto& q : parked) {
@@ -659,7 +662,7 @@ void SphereContactLoop::restoreSaved()
 {
 	restorePending = false;
 	const size_t nSaved = savedPairs.size() / 4;
-	if (savedRecords.size() != nSaved * (6 + variableReals) + savedSeparated.size() / 2 * variableReals || savedBuild.empty())
+	if (savedRecords.size() != nSaved * (8 + variableReals) + savedSeparated.size() / 2 * variableReals || savedBuild.empty())
 		throw std::runtime_error("SphereContactLoop: the saved contact state is inconsistent (a damaged file?)");
 	auto localIndex = [&](long id) { return (id >= 0 && id < (long)localOf.size()) ? localOf[id] : -1; };
 	skinUsed        = savedBuild[0];
@@ -682,7 +685,9 @@ void SphereContactLoop::restoreSaved()
 			r.normal[d] = *q++;
 		for (int d = 0; d < 3; ++d)
 			r.contactPoint[d] = *q++;
-		q          = unpack(q, r.v);
+		r.bulkForce     = *q++;
+		r.bulkStiffness = *q++;
+		q               = unpack(q, r.v);
 		const int a = localIndex(s[0]), b = localIndex(s[1]);
 		if (a < 0 || b < 0) {
 			posAtBuild.clear();
@@ -710,7 +715,7 @@ void SphereContactLoop::restoreSaved()
 boost::python::dict SphereContactLoop::contacts() const
 {
 	namespace py = boost::python;
-	py::list id1, id2, overlap, normal, contactPoint, normalForce, shearForce, contactRadius, branch, yielded, maxOverlap, kn, ks, elastic;
+	py::list id1, id2, overlap, normal, contactPoint, normalForce, shearForce, contactRadius, branch, yielded, maxOverlap, kn, ks, elastic, bulk;
 	for (size_t k = 0; k < pairList.size(); ++k) {
 		const Pair& p = pairList[k];
 		if (!p.active) continue;
@@ -729,6 +734,7 @@ boost::python::dict SphereContactLoop::contacts() const
 		kn.append(r.v.kn);
 		ks.append(r.v.ks);
 		elastic.append(r.v.elasticEnergy);
+		bulk.append(r.bulkForce);
 	}
 	py::dict d;
 	d["id1"]           = id1;
@@ -745,6 +751,7 @@ boost::python::dict SphereContactLoop::contacts() const
 	d["kn"]            = kn;
 	d["ks"]            = ks;
 	d["elasticEnergy"] = elastic;
+	d["bulkForce"]     = bulk;
 	return d;
 }
 

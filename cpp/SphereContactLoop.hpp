@@ -61,6 +61,9 @@ public:
 		Variables                v;
 		Vector3r                 normal { Vector3r::Zero() };
 		Vector3r                 contactPoint { Vector3r::Zero() };
+		// the bulk response at this contact (BulkResponse, highDensity='bulk'; of the previous step in the
+		// friction limit): the Phys's bulkForce and bulkStiffness on the generic path
+		Real bulkForce = 0, bulkStiffness = 0;
 	};
 	//! A pair kept outside the neighbour list, bound to its two bodies: the history of a pair that left
 	//! it (active false), or a contact carried over a change of the particle set or taken from the
@@ -69,6 +72,7 @@ public:
 		Variables             v;
 		Vector3r              normal { Vector3r::Zero() }, contactPoint { Vector3r::Zero() };
 		bool                  active = false;
+		Real                  bulkForce = 0, bulkStiffness = 0;
 		boost::weak_ptr<Body> body1, body2;
 	};
 
@@ -81,8 +85,11 @@ public:
 	const std::vector<Record>&    records() const { return pairRecords; }
 	Body::id_t                    bodyId(int local) const { return particleIds[local]; }
 	Real                          particleRadius(int local) const { return radius[local]; }
-	//! The SphereContactLoop of the scene's engines, or nullptr.
+	//! The SphereContactLoop of the scene's engines that has set up its particles, or nullptr.
 	static const SphereContactLoop* of(const Scene& scene);
+	//! The same, for BulkResponse, which writes the bulk force and stiffness of each contact (serial engine).
+	static SphereContactLoop* mutableOf(Scene& scene) { return const_cast<SphereContactLoop*>(of(scene)); }
+	std::vector<Record>&          mutableRecords() { return pairRecords; }
 
 	boost::python::dict contacts() const;
 	int                 countSeparated() const;
@@ -102,7 +109,7 @@ public:
 		((vector<Real>,savedBuild,,(Attr::hidden|Attr::readonly),"Saved neighbour-list build: skin, then the particles' positions at the build (id, x, y, z)."))
 		,
 		/*ctor*/,
-		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy.")
+		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy, bulkForce (of BulkResponse, [N]).")
 		.def("countSeparated",&SphereContactLoop::countSeparated,"Histories kept for separated pairs that left the neighbour list.")
 	);
 	// clang-format on

@@ -27,9 +27,10 @@ CLUSTER_RADII = np.array([1.0, 0.8, 1.2, 0.9, 1.1, 0.85, 1.0]) * R
 PSI_AL, PSI_STEEL = 0.9, 0.6  # psi_b of the two materials: the aluminium centre is confined, some steel spheres not
 
 
-def _cluster(psi_al=PSI_AL, psi_steel=PSI_STEEL):
+def _cluster(psi_al=PSI_AL, psi_steel=PSI_STEEL, contact_loop="generic"):
     """The cluster touching (every neighbour at the sum of radii), all spheres held; returns the
-    materials, sphere ids, wall id and the initial positions."""
+    materials, sphere ids, wall id and the initial positions. With contact_loop='own' the sphere pairs
+    are SphereContactLoop's (the wall then needs a groupMask of its own)."""
     from yade import O, utils
     O.reset()
     al = materials.aluminium(adhesion=False, friction=False, label="al")
@@ -48,7 +49,8 @@ def _cluster(psi_al=PSI_AL, psi_steel=PSI_STEEL):
         ids.append(O.bodies.append(b))
     z_wall = x0[6, 2] - CLUSTER_RADII[6]
     wid = O.bodies.append(utils.wall((0, 0, z_wall), axis=2, sense=1, material=wall_mat))
-    O.engines = engines.standard_engines()
+    O.bodies[wid].groupMask = 3
+    O.engines = engines.standard_engines(contact_loop=contact_loop)
     O.dt = 1e-9
     return (al, st), ids, wid, x0, z_wall
 
@@ -76,14 +78,15 @@ def test_reference_cap_volume_is_the_integral_of_its_discs():
         assert_allclose(reference_bulk.cap_volume(rho, t), integral, rtol=1e-12)
 
 
-def test_cluster_state_and_forces_on_bodies_match_the_independent_model():
+@pytest.mark.parametrize("contact_loop", ["generic", "own"])
+def test_cluster_state_and_forces_on_bodies_match_the_independent_model(contact_loop):
     """The cluster pressed step by step (every centre moved towards the centre sphere, the wall up):
     the apparent radii, confinement, free-surface ratios and strains equal the reference's history
     (1e-9), and the bulk forces on every body (the difference of O.forces with the option on and off
     at the same positions) equal -dU/dx of the reference's energy (finite differences, 1e-6 of the
     largest); they sum to zero (action and reaction) and leave the spheres without torque."""
     from yade import O
-    (al, st), ids, wid, x0, z0 = _cluster()
+    (al, st), ids, wid, x0, z0 = _cluster(contact_loop=contact_loop)
     ref = _reference()
     steps = 60
     for n in range(1, steps + 1):
@@ -119,7 +122,7 @@ def test_cluster_state_and_forces_on_bodies_match_the_independent_model():
     assert_allclose(t_on - t_off, 0, atol=1e-12 * scale * R)
 
 
-def _impact(track=True, steps=None, save_at=None, path=None):
+def _impact(track=True, steps=None, save_at=None, path=None, contact_loop="generic"):
     """Two bulk spheres (Al, steel) fired at each other and at a wall fast enough to confine them;
     returns the energy series."""
     from yade import O, utils
@@ -135,21 +138,23 @@ def _impact(track=True, steps=None, save_at=None, path=None):
     a = O.bodies.append(utils.sphere((0, 0, 1.001 * R), R, material=al))
     b = O.bodies.append(utils.sphere((0.3 * R, 0, 3.2 * R), R, material=st))
     O.bodies.append(utils.wall((0, 0, 0), axis=2, sense=1, material=wall_mat))
+    O.bodies[-1].groupMask = 3  # apart from the spheres' mask (SphereContactLoop)
     O.bodies[a].state.vel = (0, 0, -150.0)
     O.bodies[b].state.vel = (0, 0, -450.0)
-    O.engines = engines.standard_engines()
+    O.engines = engines.standard_engines(contact_loop=contact_loop)
     O.dt = 0.05 * timestep.critical_time_step()
     O.trackEnergy = True
     e0 = energy.total()
     return e0, (a, b)
 
 
-def test_impact_confines_particles_and_closes_the_energy_balance():
+@pytest.mark.parametrize("contact_loop", ["generic", "own"])
+def test_impact_confines_particles_and_closes_the_energy_balance(contact_loop):
     """Al and steel spheres with adhesion and friction, driven into a wall and into each other at
     150-450 m/s: both get confined (bulk energy stored), and kinetic + elastic + bulk + dissipated
     energy stays the initial kinetic energy within 1e-4 at every sample."""
     from yade import O
-    e0, (a, b) = _impact()
+    e0, (a, b) = _impact(contact_loop=contact_loop)
     eng = _bulk_engine()
     worst, largest_bulk = 0.0, 0.0
     for _ in range(60):

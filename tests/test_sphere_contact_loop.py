@@ -209,16 +209,6 @@ def test_bad_set_ups_are_named():
     wid = O.bodies.append(w)
     with pytest.raises(ValueError, match=f"body {wid} .*groupMask"):
         runner.run_steps(1)
-    # the bulk response is not handled here yet: refused, not silently ignored
-    box_scene("own", n_side=2)
-    bulk = materials.aluminium()
-    bulk.highDensity = "bulk"
-    O.materials.append(bulk)
-    b = utils.sphere((10 * R, 10 * R, 10 * R), R, material=bulk)
-    b.groupMask = PARTICLE_MASK
-    O.bodies.append(b)
-    with pytest.raises(ValueError, match="highDensity"):
-        runner.run_steps(1)
     with pytest.raises(ValueError, match="contact_loop"):
         engines.standard_engines(contact_loop="fast")
 
