@@ -23,7 +23,8 @@ R = 50e-6
 
 
 def params(**kw):
-    return types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, nParticles=200, dieRadius=5.0,
+    # the generic path: InteractionOrder sorts the interaction container, which then holds every contact
+    return types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, nParticles=200, dieRadius=5.0, contactLoop="generic",
                                         punchSpeed=10.0, unload=False, **kw))
 
 
@@ -122,7 +123,8 @@ from yade_ext import runner
 from yade_ext.scenarios import die3d
 from yade.wrapper import InteractionOrder
 for min_bodies in (1000, 0):
-    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, nParticles=200, dieRadius=5.0, unload=False))
+    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, nParticles=200, dieRadius=5.0, unload=False,
+                                     contactLoop="generic"))
     die3d.build(p)
     order = [e for e in O.engines if isinstance(e, InteractionOrder)][0]
     order.minBodies, order.iterPeriod = min_bodies, 100

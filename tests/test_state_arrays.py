@@ -1,5 +1,6 @@
 """StateArrays (C++): the kinetic energy at the force step and body positions used by the
 scenarios' sampling, against the body-by-body Python sums and a closed form."""
+import math
 import types
 
 import numpy as np
@@ -10,11 +11,13 @@ from yade_ext import energy, runner
 from yade_ext.scenarios import die3d
 
 
-def _impact_scene_in_motion():
+def _impact_scene_in_motion(contact_loop="generic"):
     """A 60-particle 3D impact scene (clumped punches, blocked DOFs, facets, boxes) with random
-    particle velocities and spins, some steps on: contact forces on everything."""
+    particle velocities and spins, some steps on: contact forces on everything. On the generic path
+    (every contact in O.interactions) unless contact_loop='own'."""
     from yade import O
-    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, mode="impact", nParticles=60, dieRadius=3.0, quiet=True, vtkSnapshots=False))
+    p = types.SimpleNamespace(**dict(die3d.DEFAULTS, mode="impact", nParticles=60, dieRadius=3.0, quiet=True, vtkSnapshots=False,
+                                     contactLoop=contact_loop))
     h = die3d.build(p, die3d.fill(p))
     rng = np.random.default_rng(3)
     for i in h["ids"]:
@@ -166,6 +169,44 @@ def test_contact_stats_equal_the_python_loop_on_a_3d_scene_in_motion():
     max_ov, n_pp = StateArrays.contactStats(h["ids"], h["radii"].tolist())
     assert n_pp > 0 and max_ov > 0
     assert (max_ov, n_pp) == _contact_stats_python(h["ids"], h["radii"])
+
+
+def _own_contacts():
+    from yade import O
+    return next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").contacts()
+
+
+def test_contact_stats_and_stress_traces_count_the_contacts_of_our_loop():
+    """With SphereContactLoop the particle pairs are not in O.interactions: contactStats and
+    stressTraces read them from the loop. Checked against Python sums over the loop's contacts() and
+    the interactions (Love-Weber, sigma = -(3 / 4 pi r^3) sum f (x_c - x) on body 1, + on body 2)."""
+    from yade import O
+    from yade.wrapper import StateArrays
+    h = _impact_scene_in_motion("own")
+    ids, radii = h["ids"], h["radii"]
+    c = _own_contacts()
+    assert len(c["id1"]) > 20
+    rad = dict(zip(ids, radii))
+    expect_ov = max(list(c["overlap"] / np.minimum([rad[a] for a in c["id1"]], [rad[b] for b in c["id2"]]))
+                    + [I.geom.penetrationDepth / min(rad.get(I.id1, np.inf), rad.get(I.id2, np.inf)) for I in O.interactions if I.isReal])
+    n_pp = sum(1 for ov in c["overlap"] if ov > 0)
+    max_ov, n = StateArrays.contactStats(ids, radii.tolist())
+    assert n == n_pp
+    assert_allclose(max_ov, expect_ov, rtol=1e-14)  # the same division of the same numbers
+    trace = {i: 0.0 for i in ids}
+    terms = [(a, b, np.array(fn) + np.array(fs), np.array(cp)) for a, b, fn, fs, cp in
+             zip(c["id1"], c["id2"], c["normalForce"], c["shearForce"], c["contactPoint"])]
+    terms += [(I.id1, I.id2, np.array(I.phys.normalForce) + np.array(I.phys.shearForce), np.array(I.geom.contactPoint))
+              for I in O.interactions if I.isReal]
+    for a, b, f, cp in terms:
+        for body, sign in ((a, -1.0), (b, 1.0)):
+            if body in trace:
+                x = np.array(O.bodies[body].state.pos)
+                trace[body] += sign * 3 / (4 * math.pi * rad[body] ** 3) * np.dot(f, cp - x)
+    got = np.frombuffer(StateArrays.stressTraces(ids), dtype=np.float64)
+    expect = np.array([trace[i] for i in ids])
+    assert np.count_nonzero(expect) > len(ids) // 2
+    assert_allclose(got, expect, rtol=1e-10, atol=1e-10 * np.abs(expect).max())
 
 
 def test_contact_stats_of_a_hand_made_packing():

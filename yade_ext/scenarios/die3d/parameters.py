@@ -46,7 +46,7 @@ DEFAULTS = params.Defaults(
     fillMaxSteps=400000,       # steps of the gravity collapse at most
     fillCache=True,            # reuse a settled fill of the same parameters and code (out/die_3d/.fill_cache)
     timestepFactor=0.01,       # f_t of eq. (3.3) for the compaction
-    contactLoop="generic",     # particle contacts of the compaction: 'generic' (YADE's InteractionLoop) or 'own' (cpp/SphereContactLoop.hpp)
+    contactLoop="own",         # particle contacts of the compaction: 'generic' (YADE's InteractionLoop) or 'own' (cpp/SphereContactLoop.hpp)
     dt=0.0,                    # [s]; 0 = eq. (3.3) with timestepFactor
     punchSpeed=1.0,            # quasi-static loading/unloading speed [m/s]
     targetDensity=0.85,        # relative density ending the quasi-static loading
