@@ -88,23 +88,30 @@ def cap_volume_below(z_plane, zc, r):
     return math.pi * h * h * (3 * r - h) / 3.0
 
 
-def slice_solid_volumes(zc, r, edges):
-    """Solid volume of the spheres in each slice [edges[k], edges[k+1]] (exact caps) [m^3]."""
+def slice_solid_volumes(zc, r, edges, weights=None):
+    """Solid volume of the spheres in each slice [edges[k], edges[k+1]] (exact caps) [m^3];
+    ``weights``: each sphere's caps times this (a clump member's share of the union volume)."""
     zc, r = np.asarray(zc, dtype=float), np.asarray(r, dtype=float)
-    below = np.array([cap_volume_below(e, zc, r).sum() for e in edges])
+    if weights is None:
+        below = np.array([cap_volume_below(e, zc, r).sum() for e in edges])
+    else:
+        below = np.array([(cap_volume_below(e, zc, r) * weights).sum() for e in edges])
     return np.diff(below)
 
 
-def ring_solid_fractions(xy, r, outer_radius, n_rings, profile=None):
+def ring_solid_fractions(xy, r, outer_radius, n_rings, profile=None, weights=None):
     """Solid fraction per ring of equal width (0..outer_radius) from the spheres' volumes binned by
     centre distance to the axis (a sphere counts entirely in the ring of its centre), per unit height:
     returns (ring edges, solid volume per ring / ring area) [m]; divide by the height for a fraction.
     The ring area is that of the die's cross-section ``profile`` within the ring
     (:func:`dies.area_within_radius`; the teeth and steel between them in a gear die's outer ring,
-    the corners of a polygonal "cylinder" are not pores); without a profile the full annulus."""
+    the corners of a polygonal "cylinder" are not pores); without a profile the full annulus.
+    ``weights``: each sphere's volume times this (a clump member's share of the union volume)."""
     d = np.hypot(xy[:, 0], xy[:, 1])
     edges = np.linspace(0, outer_radius, n_rings + 1)
     vol = 4.0 / 3.0 * math.pi * np.asarray(r) ** 3
+    if weights is not None:
+        vol = vol * weights
     per = np.histogram(np.minimum(d, outer_radius * (1 - 1e-12)), bins=edges, weights=vol)[0]
     if profile is None:
         area = math.pi * np.diff(edges ** 2)

@@ -26,21 +26,42 @@ def critical_time_step_from(masses, pairs, ft=DEFAULT_FT):
     return ft * math.sqrt(min(masses) / k)
 
 
-def critical_time_step(bodies=None, ft=DEFAULT_FT):
+def _particle_mass(b, bodies, clump_ids):
+    """The mass that moves with sphere ``b`` if it is a particle: its own (a standalone sphere), its
+    clump's (a member of a clump in ``clump_ids``: a clump particle, yade_ext.clumps), else None (a
+    member of another clump, e.g. the curved face of a loading element)."""
+    if not b.isClumpMember:
+        return b.state.mass
+    if clump_ids and b.clumpId in clump_ids:
+        return bodies[b.clumpId].state.mass
+    return None
+
+
+def critical_time_step(bodies=None, ft=DEFAULT_FT, clump_ids=None):
     """dt of eq. (3.3) for the particles among ``bodies`` (default ``O.bodies``): standalone
-    spheres made of ElastoPlasticAdhesiveMat (clump members, e.g. the curved faces of loading
-    elements, are not particles). Every pair of distinct (radius, material) kinds counts as a
-    possible particle pair, so the result does not depend on the current contacts."""
+    spheres made of ElastoPlasticAdhesiveMat and the members of the clumps ``clump_ids`` (clump
+    particles: m is the clump's mass, R0 from the members' radii); other clump members, e.g. the
+    curved faces of loading elements, are not particles. Every pair of distinct (radius, material)
+    kinds counts as a possible particle pair, so the result does not depend on the current contacts."""
     from yade.wrapper import ElastoPlasticAdhesiveMat, Sphere
     if bodies is None:
         from yade import O
         bodies = O.bodies
-    kinds, masses = set(), []
+    clump_ids = frozenset(clump_ids or ())
+    kinds, masses, clump_kinds = set(), [], {}
     for b in bodies:
-        if b is None or b.isClumpMember or not isinstance(b.shape, Sphere) or not isinstance(b.material, ElastoPlasticAdhesiveMat):
+        if b is None or not isinstance(b.shape, Sphere) or not isinstance(b.material, ElastoPlasticAdhesiveMat):
             continue
-        masses.append(b.state.mass)
-        kinds.add((b.shape.radius, b.material.yieldStress, b.material.c2))
+        m = _particle_mass(b, bodies, clump_ids)
+        if m is None:
+            continue
+        masses.append(m)
+        kind = (b.material.yieldStress, b.material.c2)
+        if b.isClumpMember:  # members' radii are all different: only the largest of a material sets the stiffest pair
+            clump_kinds[kind] = max(b.shape.radius, clump_kinds.get(kind, 0.0))
+        else:
+            kinds.add((b.shape.radius,) + kind)
+    kinds.update((r,) + kind for kind, r in clump_kinds.items())
     if not kinds:
         raise ValueError("critical_time_step: no sphere made of ElastoPlasticAdhesiveMat")
     pairs = []
@@ -78,7 +99,7 @@ def contact_stiffness_bound(Estar, R0, sigma_y, c2, h0):
     return max(plastic_stiffness(sigma_y, R0, c2) if h0 > hy else 0.0, 2 * Estar * a)
 
 
-def stability_limit(bodies=None, max_overlap_ratio=DEFAULT_MAX_OVERLAP_RATIO, coordination=DEFAULT_COORDINATION):
+def stability_limit(bodies=None, max_overlap_ratio=DEFAULT_MAX_OVERLAP_RATIO, coordination=DEFAULT_COORDINATION, clump_ids=None):
     """(dt_limit [s], description of the stiffest pair) of the central-difference scheme for the
     scene's stiffest possible contact.
 
@@ -88,7 +109,9 @@ def stability_limit(bodies=None, max_overlap_ratio=DEFAULT_MAX_OVERLAP_RATIO, co
     radius. A particle with ``coordination`` such contacts to neighbours moving in opposition has the
     highest frequency omega^2 <= coordination k (1/m1 + 1/m2) (Gershgorin), and leapfrog is stable for
     omega dt < 2; so dt_limit = 2 / sqrt(coordination k (1/m1 + 1/m2)) (exact for a chain with
-    coordination 2). A time step above it is unstable for some state the scene can reach."""
+    coordination 2). A time step above it is unstable for some state the scene can reach. The
+    members of the clumps ``clump_ids`` are particles of their clump's mass (the lightest clump of
+    a member kind)."""
     from yade.wrapper import ElastoPlasticAdhesiveMat, FrictMat, Sphere
     if bodies is None:
         from yade import O
@@ -98,6 +121,7 @@ def stability_limit(bodies=None, max_overlap_ratio=DEFAULT_MAX_OVERLAP_RATIO, co
     if not coordination >= 1:
         raise ValueError(f"coordination={coordination} must be >= 1")
     particles, flats = {}, {}
+    clump_ids = frozenset(clump_ids or ())
     for b in bodies:
         if b is None or not isinstance(b.material, FrictMat):
             continue
@@ -106,15 +130,20 @@ def stability_limit(bodies=None, max_overlap_ratio=DEFAULT_MAX_OVERLAP_RATIO, co
         sigma = m.yieldStress if own else math.inf
         c2 = m.c2 if own else 1.43
         props = (m.young, m.poisson, sigma, c2, m.label or type(m).__name__)
-        if isinstance(b.shape, Sphere) and not b.isClumpMember and own:
-            particles[(b.shape.radius, props)] = b.state.mass
+        mass = _particle_mass(b, bodies, clump_ids) if isinstance(b.shape, Sphere) and own else None
+        if mass is not None:
+            # clump members (all radii different): one kind per material, its largest radius and
+            # lightest clump (a bound: the stiffest contact with the smallest mass)
+            key = (b.shape.radius, props) if not b.isClumpMember else ("clump", props)
+            r, m0 = (b.shape.radius, mass) if key not in particles else particles[key]
+            particles[key] = (max(r, b.shape.radius), min(m0, mass))
         else:
             # walls, boxes, facets and clump members (loading elements' faces): flat or very large
             flats[props] = None
     if not particles:
         raise ValueError("stability_limit: no sphere made of ElastoPlasticAdhesiveMat")
     best = (math.inf, "")
-    kinds = sorted(particles.items(), key=lambda kv: (kv[0][0], kv[0][1][4]))
+    kinds = sorted((((r, props), m) for (_, props), (r, m) in particles.items()), key=lambda kv: (kv[0][0], kv[0][1][4]))
     for i, ((r1, p1), m1) in enumerate(kinds):
         partners = [((r2, p2), m2) for (r2, p2), m2 in kinds[i:]] + [((math.inf, pf), math.inf) for pf in flats]
         for (r2, p2), m2 in partners:
@@ -140,10 +169,11 @@ def check_time_step(dt, bodies=None, **kw):
     return limit
 
 
-def scene_time_step(p, coordination):
+def scene_time_step(p, coordination, clump_ids=None):
     """The time step of a scenario run: ``p.dt`` if > 0, else eq. (3.3) with the factor
     ``p.timestepFactor``; refused (ValueError naming the stiffest pair) above the stability limit
-    for particles with ``coordination`` contacts (chains 2, 2D lattices 6, 3D 12)."""
-    dt = p.dt if p.dt > 0 else critical_time_step(ft=p.timestepFactor)
-    check_time_step(dt, coordination=coordination)
+    for particles with ``coordination`` contacts (chains 2, 2D lattices 6, 3D 12); ``clump_ids``:
+    the clumps that are particles."""
+    dt = p.dt if p.dt > 0 else critical_time_step(ft=p.timestepFactor, clump_ids=clump_ids)
+    check_time_step(dt, coordination=coordination, clump_ids=clump_ids)
     return dt

@@ -21,7 +21,11 @@ Scene (axis z, lower punch face at z = 0):
   ``assistMassFraction`` of the hammer mass, curved top, flat bottom, stacked as in Paper C).
 - Particles: ``nParticles`` spheres of radius ``radius`` (a fraction ``smallFraction`` smaller,
   uniform in [smallRadiusMin R, R); a fraction ``steelFraction`` steel; ``seed``), aluminium,
-  ``friction`` (μ = 0.1) and ``adhesion`` (w = 0.5 J/m²) between particles.
+  ``friction`` (μ = 0.1) and ``adhesion`` (w = 0.5 J/m²) between particles. With
+  ``particleShape='clump'`` each of them is a YADE clump of overlapping spheres (yade_ext.clumps:
+  ``clumpMembers`` 2-4 generated from the seed, or ``clumpTemplates`` from a file) with the volume of
+  the sphere it replaces (the union of its members) and the exact mass properties of that union;
+  the law acts between members of different clumps, never inside a clump (clumpfill).
 
 Filling (:func:`fill`): a jittered loose cubic lattice (yade_ext.packing3d) collapses under a strong
 artificial gravity ``fillGravity`` with NewtonIntegrator damping ``fillDamping`` (damping only here)
@@ -37,7 +41,9 @@ at these overlaps. The settled geometry is cached (``fillCache``) in out/die_3d/
 hash of every parameter the fill depends on. The fill (apparent) relative density is the solid
 volume over A x the height of the highest particle top.
 
-Relative density D = solid volume of the particles / (A x gap between the punch faces).
+Relative density D = solid volume of the particles / (A x gap between the punch faces) (clumps: the
+union volume of each clump). The coordination is the particle-particle contacts per particle (clumps:
+member-member contacts between clumps, per clump).
 
 Quasi-static mode: upper punch down at ``punchSpeed`` to ``targetDensity`` (or ``targetPressure`` if
 > 0), then up at the same speed until its force is zero (``unload``; springback = relative height
@@ -84,7 +90,8 @@ by hand;
 ``energy_balance_rel_error`` is the largest deviation over the run / the total input.
 
 The package, one role a module (each ``yade_ext.scenarios.die3d.<name>``): ``parameters`` (DEFAULTS,
-ranges, declared runs), ``geometry`` (the die), ``fill`` (packing, settling, cache key, seeding),
+ranges, declared runs), ``geometry`` (the die), ``fill`` (packing, settling, cache key, seeding), ``clumpfill`` (clump
+particles: shapes, lattice placement, building them from member spheres),
 ``scene`` (bodies, engines, punches, hammers), ``sampling`` (the run's state and samples), ``phases``
 (loading, strokes, rests, unloading, ejection and their end tests), ``analysis`` (pure numpy: P(D),
 springback, unloading stiffness, ejection force, inertia number), ``output`` (summary, ParaView

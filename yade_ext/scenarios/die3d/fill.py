@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 from ... import builders, codehash, dies, engines, materials, output, packing3d, runner, timestep
+from . import clumpfill
 from .geometry import LOWER_MASK, PARTICLE_MASK, add_die, die_geometry
 from .parameters import DEFAULTS, check
 
@@ -19,7 +20,8 @@ from .parameters import DEFAULTS, check
 #: law's sources were hashed, with a manual version number: fills cached before the law's
 #: tangential fix (issue 12) were served until the number was bumped; the table rows keep the fills
 #: they ran on as reference_data.
-FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geometry.py", "yade_ext/materials.py",
+FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geometry.py", "yade_ext/scenarios/die3d/clumpfill.py",
+             "yade_ext/clumps.py", "yade_ext/materials.py",
              "yade_ext/packing3d.py", "yade_ext/dies.py", "yade_ext/engines.py", "yade_ext/runner.py", "yade_ext/builders.py",
              "yade_ext/timestep.py", "cpp/*.hpp", "cpp/*.cpp", "tools/yade-config.sh", "tools/yade-patches/*.patch")
 
@@ -43,13 +45,18 @@ def _particle_materials(p, elastic=False):
     return mats
 
 
-def _time_step(radii, kinds, ft, powder="aluminium"):
+def _time_step(radii, kinds, ft, powder="aluminium", volumes=None):
     """eq. (3.3) over the (radius, material) kinds present, with the REAL materials' yield stress: the
     fill runs with elastic copies of the materials (so timestep.critical_time_step of its scene would
-    see their 1e12 Pa yield stress)."""
+    see their 1e12 Pa yield stress). ``volumes``: the clumps' volumes (their masses at the lightest
+    material's density; the pairs are those of the members ``radii``), None for spheres."""
     import itertools
     props = {"aluminium": POWDER_PRESETS[powder][1], "steel": materials.STEEL}
-    masses = [builders.sphere_mass(r, props[k]["density"]) for r, k in zip(radii, kinds)]
+    if volumes is None:
+        masses = [builders.sphere_mass(r, props[k]["density"]) for r, k in zip(radii, kinds)]
+    else:
+        masses = [v * min(props[k]["density"] for k in set(kinds)) for v in volumes]
+        radii, kinds = [max(radii)] * len(set(kinds)), sorted(set(kinds))  # the largest member sets the stiffest pair
     kset = sorted({(float(r), props[k]["yieldStress"]) for r, k in zip(radii, kinds)})
     pairs = [(min(s1, s2), r1 * r2 / (r1 + r2), materials.THESIS_C2)
              for (r1, s1), (r2, s2) in itertools.combinations_with_replacement(kset, 2)]
@@ -58,7 +65,8 @@ def _time_step(radii, kinds, ft, powder="aluminium"):
 
 
 FILL_KEYS = ("die", "dieStl", "dieMesh", "dieRadius", "dieSegments", "gearTeeth", "gearRootRadius", "gearTipRadius", "nParticles",
-             "radius", "smallFraction", "smallRadiusMin", "steelFraction", "powder", "seed", "friction", "wallFriction", "fillGap",
+             "radius", "smallFraction", "smallRadiusMin", "steelFraction", "powder", "particleShape", "clumpMembers",
+             "clumpTemplates", "seed", "friction", "wallFriction", "fillGap",
              "fillGravity", "fillDamping", "fillTolerance", "fillQuenchChunks", "fillTimestepFactor", "fillMaxSteps")
 
 
@@ -71,13 +79,20 @@ def fill_key(p, root=None):
         if not Path(p.dieStl).is_file():
             raise ValueError(f"dieStl={p.dieStl!r}: no such file")
         d["dieStlHash"] = hashlib.sha256(Path(p.dieStl).read_bytes()).hexdigest()
+    if p.particleShape == "clump" and p.clumpTemplates:
+        from pathlib import Path
+        d["clumpTemplatesHash"] = hashlib.sha256(Path(p.clumpTemplates).read_bytes()).hexdigest()
     d["code"] = codehash.fingerprint(FILL_CODE, **({} if root is None else dict(root=root)))
     return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def _add_particles(centres, radii, kinds, mats):
-    """The particles as spheres of their materials (``mats[kind]``), in the particles' collision group."""
+def _add_particles(centres, radii, kinds, mats, clump_of=None):
+    """The particles as spheres of their materials (``mats[kind]``), in the particles' collision
+    group: their ids; with ``clump_of`` (member -> particle) clumps of those spheres
+    (clumpfill.add): (clump ids, member ids, union volume of each clump)."""
     from yade import O, utils
+    if clump_of is not None:
+        return clumpfill.add(centres, radii, kinds, clump_of, mats, PARTICLE_MASK)
     ids = []
     for c, r, k in zip(centres, radii, kinds):
         b = utils.sphere(tuple(float(x) for x in c), float(r), material=mats[k])
@@ -104,7 +119,7 @@ def seed_fill(p, path):
     import shutil
     with np.load(path) as z:
         stored = json.loads(str(z["params"]))
-        n = len(z["radii"])
+        n = len(np.unique(z["clump_of"])) if "clump_of" in z.files else len(z["radii"])
     wanted = json.loads(json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
     # a key the file does not record did not exist when it was settled: the fill had its default
     differ = sorted(k for k in FILL_KEYS if stored.get(k, DEFAULTS[k]) != wanted[k])
@@ -120,7 +135,8 @@ def seed_fill(p, path):
 
 
 def fill(p, progress=None):
-    """Settled fill: dict(centres, radii, kinds, top, steps, wall_clock_s, cached, unbalanced, profile, area)."""
+    """Settled fill: dict(centres, radii, kinds, top, steps, wall_clock_s, cached, unbalanced, profile, area,
+    clump_of): the spheres, or the clumps' members with ``clump_of`` (member -> clump; None for spheres)."""
     check(p)
     key = fill_key(p)
     f = fill_cache_path(key)
@@ -129,12 +145,17 @@ def fill(p, progress=None):
     if p.fillCache and f.is_file():
         with np.load(f) as z:
             return dict(centres=z["centres"], radii=z["radii"], kinds=[str(k) for k in z["kinds"]], top=float(z["top"]),
+                        clump_of=z["clump_of"] if "clump_of" in z.files else None,
                         steps=int(z["steps"]), wall_clock_s=float(z["wall_clock_s"]), unbalanced=float(z["unbalanced"]),
                         cached=True, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key)
     from yade import O, utils
     R = p.radius
     radii, kinds = packing3d.particle_sizes_and_kinds(p.nParticles, R, p.smallFraction, p.smallRadiusMin, p.steelFraction, p.seed)
-    centres, top = packing3d.loose_lattice(radii, profile, 0.0, p.fillGap, p.seed)
+    clump_of, masses = None, [builders.sphere_mass(r, 1.0) for r in radii]  # a clump has its sphere's volume
+    if p.particleShape == "clump":
+        centres, radii, clump_of, kinds, top = clumpfill.place(p, radii, kinds, profile)
+    else:
+        centres, top = packing3d.loose_lattice(radii, profile, 0.0, p.fillGap, p.seed)
     O.reset()
     mats = _particle_materials(p, elastic=True)
     wall = materials.loading_steel(label="die_fill", friction=p.wallFriction > 0, mu=p.wallFriction)
@@ -145,9 +166,11 @@ def fill(p, progress=None):
     floor = utils.box((0, 0, -R), (ext, ext, R), material=wall, fixed=True)
     floor.groupMask = LOWER_MASK
     O.bodies.append(floor)
-    ids = _add_particles(centres, radii, kinds, mats)
+    ids = members = _add_particles(centres, radii, kinds, mats, clump_of)
+    if clump_of is not None:
+        ids, members, _ = ids
     O.engines = engines.standard_engines(gravity=(0, 0, -p.fillGravity), damping=p.fillDamping)
-    O.dt = _time_step(radii, kinds, p.fillTimestepFactor, p.powder)
+    O.dt = _time_step(radii, kinds, p.fillTimestepFactor, p.powder, None if clump_of is None else masses)
     t0 = time.perf_counter()
     chunk = 500
     unb, vmax = float("inf"), float("inf")
@@ -189,16 +212,17 @@ def fill(p, progress=None):
     quench(p.fillQuenchChunks)
     newton.gravity = (0, 0, 0)
     quench(p.fillQuenchChunks)
-    centres = np.array([tuple(O.bodies[i].state.pos) for i in ids])
+    centres = np.array([tuple(O.bodies[i].state.pos) for i in members])
     top = float((centres[:, 2] + radii).max())
     wall_clock = time.perf_counter() - t0
     steps = O.iter
     cache.mkdir(parents=True, exist_ok=True)
     tmp = cache / f".fill_{key}.tmp-{os.getpid()}.npz"  # parallel runs never share a temporary file
     np.savez(tmp, centres=centres, radii=radii, kinds=np.array(kinds), top=top, steps=steps, wall_clock_s=wall_clock,
-             unbalanced=unb, collapse_steps=collapse_steps, max_speed_after_collapse=vmax, params=json.dumps({k: getattr(p, k) for k in FILL_KEYS}))
+             unbalanced=unb, collapse_steps=collapse_steps, max_speed_after_collapse=vmax, params=json.dumps({k: getattr(p, k) for k in FILL_KEYS}),
+             **({} if clump_of is None else dict(clump_of=clump_of)))
     tmp.replace(f)
-    return dict(centres=centres, radii=radii, kinds=kinds, top=top, steps=steps, wall_clock_s=wall_clock, unbalanced=unb,
+    return dict(centres=centres, radii=radii, kinds=kinds, top=top, steps=steps, wall_clock_s=wall_clock, unbalanced=unb, clump_of=clump_of,
                 cached=False, profile=profile, area=area, stl_triangles=tris, stl_path=stl, key=key)
 
 
@@ -206,7 +230,7 @@ def fill_from_positions(centres, radii, kinds, profile, area=None, stl_triangles
     """A fill result from given positions (tests, prepared packings): the top is the highest
     particle top, the lower punch face is z = 0."""
     centres, radii = np.asarray(centres, dtype=float), np.asarray(radii, dtype=float)
-    return dict(centres=centres, radii=radii, kinds=list(kinds), top=float((centres[:, 2] + radii).max()), steps=0,
+    return dict(centres=centres, radii=radii, kinds=list(kinds), top=float((centres[:, 2] + radii).max()), steps=0, clump_of=None,
                 wall_clock_s=0.0, unbalanced=0.0, cached=False, profile=np.asarray(profile, dtype=float),
                 area=dies.polygon_area(profile) if area is None else area, stl_triangles=stl_triangles, stl_path=None,
                 key="given")

@@ -19,6 +19,13 @@ def _bulk_summary(p):
                 bulk_capped=b.nCapped, bulk_stored_J=b.stored)
 
 
+def _clump_summary(h):
+    """Clump particles (particleShape='clump'): the spheres in the scene, members per clump."""
+    if h.get("volume_weights") is None:
+        return {}
+    return dict(n_spheres=len(h["ids"]), members_per_clump=len(h["ids"]) / len(h["bodies"]))
+
+
 def summarise(p, h, c, info):
     """(series, energies, summary) of a finished run: the samples of ``c`` (:class:`~yade_ext.scenarios.die3d.sampling.Compaction`)
     and the recorder's series, read as :mod:`~yade_ext.scenarios.die3d.analysis` defines them."""
@@ -61,7 +68,8 @@ def summarise(p, h, c, info):
     # cross-section within it (in a gear die the outer ring holds the teeth and the steel between them)
     pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
     r_out = float(np.hypot(h["profile"][:, 0], h["profile"][:, 1]).max())
-    ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"])
+    ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"],
+                                                          h.get("volume_weights"))
     ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
     # the recorder's punch, hammer and die-wall force histories (sampleInterval)
     s = h["series"].arrays()
@@ -75,7 +83,7 @@ def summarise(p, h, c, info):
     fr = h["fill"]
     summary = dict(
         mode=p.mode, die=("stl:" + str(p.dieStl)) if p.dieStl else p.die, die_stl=fr["stl_path"], die_area_m2=A,
-        n_particles=len(h["ids"]), powder_mass_kg=h["powder_mass"], solid_volume_m3=h["solid_volume"],
+        n_particles=len(h.get("bodies", h["ids"])), powder_mass_kg=h["powder_mass"], solid_volume_m3=h["solid_volume"],
         fill_relative_density=h["solid_volume"] / (A * h["fill_top"]), fill_height_m=h["fill_top"], fill_steps=fr["steps"],
         fill_wall_clock_s=fr["wall_clock_s"], fill_cached=fr["cached"], fill_key=fr["key"],
         final_relative_density=float(final["density"]), max_relative_density=float(D.max()),
@@ -95,12 +103,12 @@ def summarise(p, h, c, info):
         energy_input_J=c.e_in, energy_removed_J=c.e_removed,
         hammer_mass_kg=h["hammer_mass"], steps=info["steps"], dt_s=O.dt, wall_clock_s=info["wall"],
         wall_clock_total_s=info["wall_total"], steps_per_second=info["steps"] / info["wall"] if info["wall"] > 0 else None,
-        us_per_particle_step=(info["wall"] / max(info["steps"], 1) / len(h["ids"]) * 1e6), threads=O.numThreads,
+        us_per_particle_step=(info["wall"] / max(info["steps"], 1) / len(h.get("bodies", h["ids"])) * 1e6), threads=O.numThreads,
         simulated_time_s=O.time, vtk_files=info["snaps"].files if info["snaps"] else [], resumes=c.resumes,
         phases=phases, completed=not unfinished, unfinished_phases=list(unfinished),
         max_element_overlap_over_radius=float(max(r.get("element_overlap", 0.0) for r in rows)),
         parameters={k: getattr(p, k) for k in DEFAULTS},
-        largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p),
+        largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p), **_clump_summary(h),
     )
     series = dict(t=t, density=D, upper_force=F_up, lower_force=F_low, die_force=F_die, pressure=P, max_overlap=ov,
                   coordination=Z, phase=phase.astype(str), stroke=np.array([r["stroke"] for r in rows]),

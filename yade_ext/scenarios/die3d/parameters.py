@@ -7,6 +7,7 @@ MODES = ("quasistatic", "impact")
 DIES = ("cylinder", "square", "gear")
 DENSITY_KEYS = ("0.65", "0.70", "0.75", "0.80", "0.85", "0.90", "0.95")
 POWDERS = ("aluminium", "iron")
+SHAPES = ("sphere", "clump")
 
 DEFAULTS = params.Defaults(
     mode="quasistatic",        # 'quasistatic' or 'impact'
@@ -23,6 +24,9 @@ DEFAULTS = params.Defaults(
     smallFraction=0.0,         # fraction of smaller particles (radius uniform in [smallRadiusMin R, R))
     smallRadiusMin=0.75,       # smallest radius of the smaller particles [R]
     steelFraction=0.0,         # fraction of steel particles
+    particleShape="sphere",    # 'sphere' or 'clump': a rigid union of overlapping spheres (yade_ext.clumps) of the volume of the sphere it replaces
+    clumpMembers=0,            # spheres of a generated clump: 0 = 2, 3 or 4 at random, else 1-4 (particleShape='clump')
+    clumpTemplates="",         # file of clump templates (yade_ext.clumps: JSON or text, units of the bounding radius); '' = generated from seed
     powder="aluminium",        # material of the other particles: 'aluminium' or 'iron' (materials.IRON: water-atomised iron)
     highDensity="none",        # 'none' (the thesis's pairwise law) or 'bulk' (cpp/BulkResponse.hpp) for all particles
     psiB=0.5,                  # psi_b of the bulk response (highDensity='bulk')
@@ -91,6 +95,9 @@ PARAMETER_RANGES = dict(
     smallFraction=params.fraction(),
     smallRadiusMin=params.interval(0, 1, low_open=True, high_open=True),
     steelFraction=params.fraction(),
+    particleShape=params.OneOf(*SHAPES),
+    clumpMembers=params.interval(0, 4, integer=True),
+    clumpTemplates=params.Validated(lambda v, p: _templates_file(v), "'' or a file of valid clump templates (yade_ext.clumps)"),
     powder=params.OneOf(*POWDERS),
     highDensity=params.OneOf("none", "bulk"),
     psiB=params.interval(0, 1, low_open=True, high_open=True),
@@ -155,6 +162,14 @@ def _stl_path(v):
         raise ValueError("not a string")
     if v and not Path(v).is_file():
         raise ValueError("no such file")
+
+
+def _templates_file(v):
+    if not isinstance(v, str):
+        raise ValueError("not a string")
+    if v:
+        from ... import clumps
+        clumps.read_templates(v)  # ValueError naming the template and member
 
 
 def _flag_needing(v, p, name, condition, needs):

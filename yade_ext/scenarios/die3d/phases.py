@@ -43,7 +43,8 @@ def _elements_released(c, stroke_input):
     from yade.wrapper import StateArrays
     # the particles' sums in C++: a Python loop over 3000 bodies took ~20 ms at every sample
     kinetic = StateArrays.translationalKinetic([b.id for b in (up, low) if b.dynamic])
-    kinetic += StateArrays.translationalKinetic(h["ids"]) + StateArrays.rotationalKinetic(h["ids"])
+    moving = h.get("bodies", h["ids"])  # the clumps, not their members
+    kinetic += StateArrays.translationalKinetic(moving) + StateArrays.rotationalKinetic(moving)
     return kinetic < c.p.restEnergyFraction * stroke_input
 
 

@@ -143,7 +143,8 @@ class Compaction:
         max_ov, n_pp = StateArrays.contactStats(ids, self.radii_list)
         # axial slices between the punch faces: solid fraction and mean stress (compression > 0)
         edges = np.linspace(zl, zu, p.nSlices + 1)
-        vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges)
+        weights = h.get("volume_weights")
+        vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges, weights)
         vol_slice = h["area"] * (zu - zl) / p.nSlices
         # the mean stress of each particle (YADE's bodyStressTensors: Love-Weber), times its volume; the
         # traces in C++ (reading 3000 Python matrices took 7-10 ms a dense sample)
@@ -156,7 +157,7 @@ class Compaction:
         bal = energy.total_of(self.energy.sample()) - (self.e0 + self.e_in + h["work"].work - self.e_removed)
         self.rows.append(dict(t=O.time, iter=O.iter, phase=self.phase, stroke=self.stroke, z_upper=zu, z_lower=zl,
                               density=self.density((zu, zl)), upper_force=f_up, lower_force=f_low,
-                              die_force=f_die, max_overlap=max_ov, coordination=2.0 * n_pp / len(ids),
+                              die_force=f_die, max_overlap=max_ov, coordination=2.0 * n_pp / len(h.get("bodies", ids)),
                               slice_density=(vs / vol_slice).astype(np.float32), slice_stress=slice_stress.astype(np.float32),
                               energy_error=bal, e_in=self.e_in, work=h["work"].work,
                               element_overlap=self.element_overlap() / p.radius))

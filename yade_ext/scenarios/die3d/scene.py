@@ -5,6 +5,7 @@ import math
 import numpy as np
 
 from ... import builders, engines, materials, recorders, runner, timestep
+from . import clumpfill
 from .fill import _add_particles, _particle_materials, fill
 from .geometry import FIRST_ELEMENT_BIT, LOWER_MASK, UPPER_MASK, add_die
 from .parameters import check
@@ -23,9 +24,16 @@ def build(p, fill_result=None, progress=None):
     wall = materials.loading_steel(label="die", friction=p.wallFriction > 0, mu=p.wallFriction)
     for m in list(mats.values()) + [wall]:
         O.materials.append(m)
-    ids = _add_particles(centres, radii, kinds, mats)
-    solid_volume = float(np.sum(4.0 / 3.0 * math.pi * radii ** 3))
-    powder_mass = float(sum(O.bodies[i].state.mass for i in ids))
+    clump_of = fr.get("clump_of")
+    weights = None
+    if clump_of is None:
+        ids = bodies = _add_particles(centres, radii, kinds, mats)
+        solid_volume = float(np.sum(4.0 / 3.0 * math.pi * radii ** 3))
+    else:  # clumps: the solid volume is the union of each clump's members (yade_ext.clumps)
+        bodies, ids, volumes = _add_particles(centres, radii, kinds, mats, clump_of)
+        solid_volume = float(volumes.sum())
+        weights = clumpfill.volume_weights(radii, clump_of, volumes)
+    powder_mass = float(sum(O.bodies[i].state.mass for i in bodies))
     die_top = top + max(4 * R, (p.ejectDistance + 2) * R if p.eject else 0.0)
     facets = add_die(profile, -2 * R, die_top, wall, fr["stl_triangles"], p.dieMesh)
     ext = float(np.abs(profile).max()) + 2 * R
@@ -80,7 +88,8 @@ def build(p, fill_result=None, progress=None):
     # assumes overlaps of 0.2 R; dense compaction reaches 0.6 R)
     stability = StabilityCheck(coordination=12, timestepFactor=p.timestepFactor if not p.dt > 0 else 0.0, label="stabilityCheck")
     O.engines = engines.standard_engines(extra=[series.engine, work], stability_check=stability)
-    dt = timestep.scene_time_step(p, coordination=12)  # eq. (3.3), checked against the stability limit
+    # eq. (3.3), checked against the stability limit (clump particles: the clump's mass, the members' radii)
+    dt = timestep.scene_time_step(p, coordination=12, clump_ids=None if clump_of is None else bodies)
     O.trackEnergy = True
     # One step of zero length: the fill's contacts are made and the energy they hold (the elastic
     # overlaps the fill leaves, up to 1e-4 of a small impact's input) is in the tracker before the
@@ -93,7 +102,9 @@ def build(p, fill_result=None, progress=None):
         e_hammers += 0.5 * M * p.impactVelocity ** 2
     if lower_hammer:
         e_hammers += 0.5 * M * p.lowerEnergyFraction * p.impactVelocity ** 2
-    return dict(ids=ids, radii=np.asarray(radii), kinds=kinds, facets=facets, upper=upper, lower=lower, hammer=hammer,
+    # ids, radii: the spheres (the clumps' members); bodies: the particles that move (spheres or
+    # clumps); volume_weights: a member's share of its clump's union volume (None for spheres)
+    return dict(ids=ids, bodies=bodies, volume_weights=weights, radii=np.asarray(radii), kinds=kinds, facets=facets, upper=upper, lower=lower, hammer=hammer,
                 lower_hammer=lower_hammer, stack=stack, series=series, record=record, work=work, profile=profile, area=area,
                 solid_volume=solid_volume, powder_mass=powder_mass, fill=fr, fill_top=top, hammer_mass=M, die_top=die_top,
                 half=half, e_stroke=e_hammers)

@@ -1,0 +1,89 @@
+"""Clump particles in the 3D die (particleShape='clump', issue 23): the kinetic energy of the balance
+counts clumps and not their members, a small clump compaction's energy balance closes, its solid
+volume is the spheres' it replaces, and the fill key separates clump and sphere fills while a
+stored fill that predates the shape parameters still seeds as the default (spheres)."""
+import json
+import math
+import types
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from yade_ext import clumps, energy, engines, materials, runner
+from yade_ext.scenarios import die3d
+
+R = 50e-6
+
+
+def params(**kw):
+    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
+    p.update(kw)
+    return types.SimpleNamespace(**p)
+
+
+def test_kinetic_energy_of_the_balance_counts_clumps_not_members():
+    """Three clumps in free flight (no contact, no gravity), translating and spinning: the balance's
+    kinetic energy (C++ StateArrays.kineticOnStep and its Python twin) is sum 1/2 m v^2 + 1/2 w.I w
+    of the clumps, computed here from their states in the principal frame; counting the members too
+    would add their (placeholder) masses' energy."""
+    from yade import O
+    mat = materials.aluminium(adhesion=False, friction=False)
+    O.materials.append(mat)
+    rng = np.random.default_rng(1)
+    cids = []
+    for k, t in enumerate(clumps.generate_templates(3, seed=3)):
+        cid, _ = clumps.add_clump(R * t.offsets + [6 * R * k, 0, 0], R * t.radii, mat)
+        O.bodies[cid].state.vel = tuple(rng.normal(size=3))
+        O.bodies[cid].state.angVel = tuple(1e4 * rng.normal(size=3))
+        cids.append(cid)
+    O.engines = engines.standard_engines()
+    O.dt = 1e-9
+    runner.run_steps(10)
+    expected = 0.0
+    for cid in cids:
+        s = O.bodies[cid].state
+        w = np.array(s.ori.conjugate() * s.angVel)  # principal frame
+        expected += 0.5 * s.mass * s.vel.squaredNorm() + 0.5 * float(np.dot(np.array(s.inertia), w * w))
+    assert len(O.interactions) == 0
+    assert_allclose(energy.kinetic_on_step(), expected, rtol=1e-12)
+    assert_allclose(energy.kinetic_on_step_python(O), expected, rtol=1e-12)
+
+
+CLUMPS = dict(particleShape="clump", nParticles=80, dieRadius=5.0, targetDensity=0.66, punchSpeed=5.0)
+
+
+def test_clump_compaction_energy_balance_and_summary():
+    """80 clumps (2-4 members) in a 5 R die, quasi-static to 0.66 with friction, unloading: the energy
+    balance closes within 1e-4 of the input at every sample; the solid volume is that of 80 spheres of
+    radius R (each clump's union has its sphere's volume); every particle is a clump of 2-4 members;
+    the summary reports coordination per clump and a springback."""
+    p = params(**CLUMPS)
+    h, s, e, summary = die3d.run(p)
+    assert summary["completed"]
+    assert summary["n_particles"] == 80 and 2 <= summary["members_per_clump"] <= 4
+    assert summary["n_spheres"] == len(h["ids"]) > 160
+    assert_allclose(summary["solid_volume_m3"], 80 * 4 / 3 * math.pi * R ** 3, rtol=1e-12)
+    from yade import O
+    mass = sum(O.bodies[i].state.mass for i in h["bodies"])
+    assert_allclose(summary["powder_mass_kg"], mass, rtol=1e-12)
+    assert_allclose(mass, materials.ALUMINIUM["density"] * summary["solid_volume_m3"], rtol=1e-12)
+    assert summary["energy_balance_rel_error"] < 1e-4
+    assert summary["springback"] > 0
+    assert summary["coordination_at_density"]["0.65"] > 2
+
+
+def test_fill_key_and_seeding_of_shapes(tmp_path, monkeypatch):
+    """A clump fill has another key than the sphere fill of the same parameters; a stored fill whose
+    recorded parameters predate particleShape/clumpMembers/clumpTemplates seeds as the default (spheres)
+    and is refused for a clump fill."""
+    monkeypatch.setenv("YADE_EXT_OUT", str(tmp_path))
+    sphere, clump = params(nParticles=3), params(nParticles=3, particleShape="clump")
+    assert die3d.fill_key(sphere) != die3d.fill_key(clump)
+    old = {k: getattr(sphere, k) for k in die3d.FILL_KEYS if k not in ("particleShape", "clumpMembers", "clumpTemplates")}
+    f = tmp_path / "old.npz"
+    np.savez(f, centres=np.zeros((3, 3)), radii=np.full(3, R), kinds=np.array(["aluminium"] * 3), top=2 * R, steps=0,
+             wall_clock_s=0.0, unbalanced=0.0, params=json.dumps(old))
+    assert die3d.seed_fill(sphere, f).is_file()
+    with pytest.raises(ValueError, match="particleShape"):
+        die3d.seed_fill(clump, f)
