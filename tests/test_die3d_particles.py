@@ -24,9 +24,10 @@ def params(**kw):
 
 def test_kinetic_energy_of_the_balance_counts_clumps_not_members():
     """Three clumps in free flight (no contact, no gravity), translating and spinning: the balance's
-    kinetic energy (C++ StateArrays.kineticOnStep and its Python twin) is sum 1/2 m v^2 + 1/2 w.I w
-    of the clumps, computed here from their states in the principal frame; counting the members too
-    would add their (placeholder) masses' energy."""
+    kinetic energy (C++ StateArrays.kineticOnStep and its Python twin, with the aspherical
+    correction for the clumps) is sum 1/2 m v^2 + 1/2 w.I w of the clumps, computed here from their
+    states in the principal frame; counting the members too would add their (placeholder) masses'
+    energy."""
     from yade import O
     mat = materials.aluminium(adhesion=False, friction=False)
     O.materials.append(mat)
@@ -46,8 +47,11 @@ def test_kinetic_energy_of_the_balance_counts_clumps_not_members():
         w = np.array(s.ori.conjugate() * s.angVel)  # principal frame
         expected += 0.5 * s.mass * s.vel.squaredNorm() + 0.5 * float(np.dot(np.array(s.inertia), w * w))
     assert len(O.interactions) == 0
-    assert_allclose(energy.kinetic_on_step(), expected, rtol=1e-12)
-    assert_allclose(energy.kinetic_on_step_python(O), expected, rtol=1e-12)
+    assert_allclose(energy.kinetic_on_step(aspherical=cids), expected, rtol=1e-12)
+    assert_allclose(energy.kinetic_on_step(O, aspherical=cids), expected, rtol=1e-12)
+    # StateArrays.kineticOnStep alone pairs the world angular velocity with the principal moments:
+    # off for a rotated aspherical clump (the correction is not zero here)
+    assert abs(energy.kinetic_on_step() - expected) > 1e-3 * expected
 
 
 CLUMPS = dict(particleShape="clump", nParticles=80, dieRadius=5.0, targetDensity=0.66, punchSpeed=5.0)
@@ -56,14 +60,16 @@ CLUMPS = dict(particleShape="clump", nParticles=80, dieRadius=5.0, targetDensity
 def test_clump_compaction_energy_balance_and_summary():
     """80 clumps (2-4 members) in a 5 R die, quasi-static to 0.66 with friction, unloading: the energy
     balance closes within 1e-4 of the input at every sample; the solid volume is that of 80 spheres of
-    radius R (each clump's union has its sphere's volume); every particle is a clump of 2-4 members;
+    radius R (each clump's union has its sphere's volume, to the quadrature's 1e-4); every particle is a clump of 2-4 members;
     the summary reports coordination per clump and a springback."""
     p = params(**CLUMPS)
     h, s, e, summary = die3d.run(p)
     assert summary["completed"]
     assert summary["n_particles"] == 80 and 2 <= summary["members_per_clump"] <= 4
     assert summary["n_spheres"] == len(h["ids"]) > 160
-    assert_allclose(summary["solid_volume_m3"], 80 * 4 / 3 * math.pi * R ** 3, rtol=1e-12)
+    # each clump is scaled to its sphere's volume with the template's quadrature, and built from its
+    # rotated members' (the quadrature is not rotation invariant: 1e-4, yade_ext.clumps)
+    assert_allclose(summary["solid_volume_m3"], 80 * 4 / 3 * math.pi * R ** 3, rtol=1e-4)
     from yade import O
     mass = sum(O.bodies[i].state.mass for i in h["bodies"])
     assert_allclose(summary["powder_mass_kg"], mass, rtol=1e-12)

@@ -23,18 +23,19 @@ def tracker_energies(omega=None):
     return {n: float(d.get(n, 0.0)) for n in ALL_NAMES}
 
 
-def energies(omega=None):
-    """The energies of the balance [J]: ``kinetic`` = :func:`kinetic_on_step` (dynamic bodies),
-    the contact law's stored and dissipated energies from the tracker (missing ones are 0)."""
+def energies(omega=None, aspherical=()):
+    """The energies of the balance [J]: ``kinetic`` = :func:`kinetic_on_step` (dynamic bodies;
+    ``aspherical``: see there), the contact law's stored and dissipated energies from the tracker
+    (missing ones are 0)."""
     e = tracker_energies(omega)
-    e["kinetic"] = float(kinetic_on_step(omega))
+    e["kinetic"] = float(kinetic_on_step(omega, aspherical))
     return e
 
 
-def total(omega=None):
+def total(omega=None, aspherical=()):
     """Kinetic (:func:`kinetic_on_step`) + stored + dissipated energy [J]; equals the initial
     kinetic energy plus the work put in from outside (imposed motions), to O(dt^2)."""
-    return total_of(energies(omega))
+    return total_of(energies(omega, aspherical))
 
 
 def total_of(e):
@@ -53,7 +54,7 @@ def _free_mask(blocked, rotational):
     return [0.0 if a in blocked else 1.0 for a in axes]
 
 
-def kinetic_on_step(omega=None):
+def kinetic_on_step(omega=None, aspherical=()):
     """Kinetic energy at the time of the last contact-force evaluation [J].
 
     YADE's tracker reports ``kinetic`` with the velocity v(n-1/2) of the leapfrog scheme, half a
@@ -63,11 +64,40 @@ def kinetic_on_step(omega=None):
     kinetic energy that conserves with the contact energies at x(n) to O(dt^2).
 
     Computed in C++ (``StateArrays.kineticOnStep``: a Python loop over 3000 bodies took 30 ms);
-    :func:`kinetic_on_step_python` is the same sum in Python, kept as its independent check."""
+    :func:`kinetic_on_step_python` is the same sum in Python, kept as its independent check.
+
+    Both take the rotational term with the world components of the angular velocity and the
+    principal moments, exact for isotropic inertia (spheres, loading elements that do not rotate)
+    only; ``aspherical`` lists bodies (clump particles) whose rotational term is replaced by the
+    frame-free one (:func:`aspherical_correction`)."""
     if omega is None:
         from yade.wrapper import StateArrays
-        return StateArrays.kineticOnStep()
-    return kinetic_on_step_python(omega)
+        k = StateArrays.kineticOnStep()
+    else:
+        k = kinetic_on_step_python(omega)
+    return k + aspherical_correction(aspherical, omega) if len(aspherical) else k
+
+
+def aspherical_correction(ids, omega=None):
+    """The exact rotational term minus :func:`kinetic_on_step_python`'s for the bodies ``ids``
+    (freely rotating, e.g. clumps of overlapping spheres) [J]. For an aspherical body NewtonIntegrator
+    advances the world angular momentum, L(n+1/2) = L(n-1/2) + T dt, and derives w(n+1/2) from it; the
+    pairing 1/2 w(n+1/2).L(n-1/2) = 1/2 w.(L - T dt) is the rotational analogue of the translational
+    1/2 m v(n+1/2).v(n-1/2), in any frame (1/2 w.L = 1/2 sum I_k w_k^2 in the principal frame)."""
+    if omega is None:
+        from yade import O as omega
+    dt = omega.dt
+    corr = 0.0
+    for i in ids:
+        s = omega.bodies[i].state
+        w, t = s.angVel, omega.forces.t(i)
+        L = s.angMom if omega.bodies[i].aspherical else type(w)(*(s.inertia[k] * w[k] for k in range(3)))
+        corr += 0.5 * w.dot(L - t * dt)
+        free = _free_mask(s.blockedDOFs, True)
+        for k in range(3):
+            if s.inertia[k] > 0:
+                corr -= 0.5 * s.inertia[k] * w[k] * (w[k] - free[k] * t[k] * dt / s.inertia[k])
+    return corr
 
 
 def kinetic_on_step_python(omega=None):
@@ -95,6 +125,6 @@ def kinetic_on_step_python(omega=None):
     return total
 
 
-def total_on_step(omega=None):
+def total_on_step(omega=None, aspherical=()):
     """:func:`total` (the name the scenarios' balances were written with)."""
-    return total(omega)
+    return total(omega, aspherical)

@@ -41,13 +41,14 @@ class ParticleSeries:
 class EnergySeries:
     """Energies sampled from Python (call ``sample()`` between runs of steps)."""
 
-    def __init__(self):
+    def __init__(self, aspherical=()):
         self.rows = []
+        self.aspherical = list(aspherical)  # clump particles: energy.kinetic_on_step
 
     def sample(self):
         from yade import O
         from . import energy
-        e = energy.energies()
+        e = energy.energies(aspherical=self.aspherical)
         e["t"] = O.time
         self.rows.append(e)
         return e

@@ -99,7 +99,7 @@ def summarise(p, h, c, info):
         final_slice_relative_density=final_slices.tolist(), final_ring_relative_density=ring_density.tolist(),
         ring_edges_m=ring_edges.tolist(),
         energy_balance_rel_error=float(err.max()), energy_balance_end_rel_error=float(err[-1]),
-        energy_balance_at_rest_rel_error=(float(max(err[i] for i in rest_ends)) if rest_ends else None), energies_final_J=energy.energies(), punch_work_J=h["work"].work,
+        energy_balance_at_rest_rel_error=(float(max(err[i] for i in rest_ends)) if rest_ends else None), energies_final_J=energy.energies(aspherical=c.aspherical), punch_work_J=h["work"].work,
         energy_input_J=c.e_in, energy_removed_J=c.e_removed,
         hammer_mass_kg=h["hammer_mass"], steps=info["steps"], dt_s=O.dt, wall_clock_s=info["wall"],
         wall_clock_total_s=info["wall_total"], steps_per_second=info["steps"] / info["wall"] if info["wall"] > 0 else None,

@@ -56,7 +56,10 @@ class Compaction:
     def __init__(self, p, h, state=None):
         from yade import O
         self.p, self.h = p, h
-        self.energy = recorders.EnergySeries()
+        # clump particles rotate with anisotropic inertia: their rotational kinetic energy is
+        # corrected (yade_ext.energy.aspherical_correction); spheres need none
+        self.aspherical = h["bodies"] if h.get("volume_weights") is not None else []
+        self.energy = recorders.EnergySeries(self.aspherical)
         self.progress = Progress(p.progressInterval, p.quiet)
         self.chunk = max(1, int(round(state_interval(p) / O.dt)))
         self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
@@ -71,7 +74,7 @@ class Compaction:
             return
         self.rows = []
         # the energy before anything moves: the hammers' kinetic energy is booked as input (e_in)
-        self.e0 = energy.total_on_step() - h["e_stroke"]
+        self.e0 = energy.total_on_step(aspherical=self.aspherical) - h["e_stroke"]
         self.e_in = h["e_stroke"]  # the first stroke's hammer energy; later strokes add theirs
         self.e_removed = 0.0
         self.phase, self.stroke = "start", 0
