@@ -61,7 +61,8 @@ def test_clump_compaction_energy_balance_and_summary():
     """80 clumps (2-4 members) in a 5 R die, quasi-static to 0.66 with friction, unloading: the energy
     balance closes within 1e-4 of the input at every sample; the solid volume is that of 80 spheres of
     radius R (each clump's union has its sphere's volume, to the quadrature's 1e-4); every particle is a clump of 2-4 members;
-    the summary reports coordination per clump and a springback."""
+    the summary reports coordination per clump (member contacts, more than the distinct neighbours)
+    and a springback."""
     p = params(**CLUMPS)
     h, s, e, summary = die3d.run(p)
     assert summary["completed"]
@@ -76,7 +77,8 @@ def test_clump_compaction_energy_balance_and_summary():
     assert_allclose(mass, materials.ALUMINIUM["density"] * summary["solid_volume_m3"], rtol=1e-12)
     assert summary["energy_balance_rel_error"] < 1e-4
     assert summary["springback"] > 0
-    assert summary["coordination_at_density"]["0.65"] > 2
+    # member contacts per clump, and distinct clump neighbours (a pair touching twice counts once)
+    assert 2 < summary["clump_neighbours_at_density"]["0.65"] < summary["coordination_at_density"]["0.65"]
 
 
 def test_fill_key_and_seeding_of_shapes(tmp_path, monkeypatch):
@@ -93,3 +95,29 @@ def test_fill_key_and_seeding_of_shapes(tmp_path, monkeypatch):
     assert die3d.seed_fill(sphere, f).is_file()
     with pytest.raises(ValueError, match="particleShape"):
         die3d.seed_fill(clump, f)
+
+
+def test_particle_table_rows_are_valid_and_qs_clumps_has_qs_cylinders_solid_volume():
+    """Every row of scripts/tables/die_3d_particles.table passes the die's parameter check; qs_clumps
+    and qs_cylinder (die_3d.table) differ only in the particle shape (same count and radius: each
+    clump has its sphere's volume, so the solid volume is the same), qs_nano only in the size, the
+    adhesion and the size-scaled gravity and intervals (x 1000 and 1 / 1000)."""
+    from pathlib import Path
+    from yade_ext import sweep
+    tables = Path(__file__).resolve().parent.parent / "scripts" / "tables"
+    rows = {r.description: {k: eval(v) for k, v in r.values.items()} for r in sweep.read_rows(tables / "die_3d_particles.table")}
+    cyl = {r.description: {k: eval(v) for k, v in r.values.items()} for r in sweep.read_rows(tables / "die_3d.table")}["qs_cylinder"]
+    full = {}
+    for name, values in rows.items():
+        p = params(**dict(cyl, **values))
+        die3d.check(p)
+        full[name] = vars(p)
+    base = vars(params(**cyl))
+    assert {k for k in base if full["qs_clumps"][k] != base[k]} == {"particleShape"}
+    changed = {k for k in base if full["qs_nano"][k] != base[k]}
+    assert changed == {"radius", "adhesion", "fillGravity", "sampleInterval", "stateInterval", "ejectRampTime", "maxTime"}
+    for k in ("fillGravity",):
+        assert full["qs_nano"][k] == pytest.approx(1000 * base[k])
+    for k in ("radius", "sampleInterval", "ejectRampTime", "maxTime"):
+        assert full["qs_nano"][k] == pytest.approx(base[k] / 1000)
+    assert full["qs_nano"]["stateInterval"] == pytest.approx(die3d.state_interval(params(**cyl)) / 1000)

@@ -2,14 +2,14 @@
 
 A **template** is a clump shape in units of its bounding radius: member centres (offsets from the
 centre of the bounding sphere) and member radii, every member inside the unit sphere
-(|offset| + r <= 1). Templates are
+(``|offset| + r <= 1``). Templates are
 
 - generated reproducibly from a seed (:func:`generate_templates`): n members (2, 3, 4 with equal
   probability, or a fixed count); member k's radius, relative to the first one's, uniform in
   [0.6, 1]; member k (k >= 1) is attached to a uniformly chosen earlier member a at the centre
   distance u (r_a + r_k), u uniform in [0.4, 0.8] (overlapping, never touching only), in a uniformly
   random direction, redrawn if it would lie inside another member; the shape is then centred on the
-  mean of the member centres and scaled so that the largest |offset| + r is 1;
+  mean of the member centres and scaled so that the largest ``|offset| + r`` is 1;
 - or read from a file (:func:`read_templates`): JSON ``{"templates": [[[x, y, z, r], ...], ...]}``
   (a list of templates, each a list of members ``[x, y, z, r]``) or text: one member ``x y z r`` a
   line, templates separated by blank lines, ``#`` starts a comment. Units: the bounding radius.

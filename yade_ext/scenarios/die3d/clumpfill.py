@@ -68,6 +68,21 @@ def add(centres, radii, kinds, clump_of, mats, mask):
     return clump_ids, member_ids.tolist(), np.array(volumes)
 
 
+def neighbour_pairs(member_clump):
+    """Distinct pairs of clumps in contact now (a pair touching through several member pairs counts
+    once); ``member_clump`` maps a body id to its clump's index (-1: not a clump member)."""
+    from yade import O
+    pairs = set()
+    n = len(member_clump)
+    for I in O.interactions:
+        if not I.isReal or I.id1 >= n or I.id2 >= n:
+            continue
+        a, b = member_clump[I.id1], member_clump[I.id2]
+        if a >= 0 and b >= 0:
+            pairs.add((min(a, b), max(a, b)))
+    return len(pairs)
+
+
 def volume_weights(radii, clump_of, volumes):
     """Per member: the clump's union volume / the sum of its members' volumes (a member's share of
     the solid volume in the slice and ring densities; overlaps are not counted twice)."""

@@ -39,6 +39,8 @@ def summarise(p, h, c, info):
     F_die = np.array([r["die_force"] for r in rows])
     ov = np.array([r["max_overlap"] for r in rows])
     Z = np.array([r["coordination"] for r in rows])
+    # clump particles: distinct clumps touching a clump (the coordination counts member contacts)
+    Zc = np.array([r["clump_neighbours"] for r in rows]) if rows and "clump_neighbours" in rows[0] else None
     phase = np.array([r["phase"] for r in rows])
     A = h["area"]
     P = F_up / A
@@ -109,6 +111,7 @@ def summarise(p, h, c, info):
         max_element_overlap_over_radius=float(max(r.get("element_overlap", 0.0) for r in rows)),
         parameters={k: getattr(p, k) for k in DEFAULTS},
         largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p), **_clump_summary(h),
+        **({} if Zc is None else dict(clump_neighbours_at_density=at(Zc))),
     )
     series = dict(t=t, density=D, upper_force=F_up, lower_force=F_low, die_force=F_die, pressure=P, max_overlap=ov,
                   coordination=Z, phase=phase.astype(str), stroke=np.array([r["stroke"] for r in rows]),

@@ -35,7 +35,7 @@ DEFAULTS = params.Defaults(
     adhesion=False,            # w = 0.5 J/m^2 between particles
     wallFriction=0.1,          # mu of die-particle and punch-particle contacts
     fillGap=0.05,               # lattice gap of the initial loose lattice [fraction of the diameter]
-    fillGravity=2e5,           # artificial gravity of the fill [m/s^2]
+    fillGravity=2e5,           # artificial gravity of the fill [m/s^2]; the fill depends on rho g R / E: scale it as 1/R (50 nm: 2e8)
     fillDamping=0.7,           # NewtonIntegrator damping while filling (only then)
     fillTolerance=0.05,        # unbalanced force ending the collapse
     fillQuenchChunks=20,       # static relaxation after the collapse: chunks of 500 steps with velocities zeroed

@@ -8,6 +8,7 @@ import time
 import numpy as np
 
 from ... import energy, packing3d, recorders, runner
+from . import clumpfill
 from .parameters import state_interval
 
 
@@ -60,6 +61,10 @@ class Compaction:
         # corrected (yade_ext.energy.aspherical_correction); spheres need none
         self.aspherical = h["bodies"] if h.get("volume_weights") is not None else []
         self.energy = recorders.EnergySeries(self.aspherical)
+        self.member_clump = None  # body id -> clump index (clump particles: distinct neighbours)
+        if self.aspherical:
+            self.member_clump = np.full(max(h["ids"]) + 1, -1)
+            self.member_clump[h["ids"]] = h["fill"]["clump_of"]
         self.progress = Progress(p.progressInterval, p.quiet)
         self.chunk = max(1, int(round(state_interval(p) / O.dt)))
         self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
@@ -163,7 +168,9 @@ class Compaction:
                               die_force=f_die, max_overlap=max_ov, coordination=2.0 * n_pp / len(h.get("bodies", ids)),
                               slice_density=(vs / vol_slice).astype(np.float32), slice_stress=slice_stress.astype(np.float32),
                               energy_error=bal, e_in=self.e_in, work=h["work"].work,
-                              element_overlap=self.element_overlap() / p.radius))
+                              element_overlap=self.element_overlap() / p.radius,
+                              **({} if self.member_clump is None else
+                                 dict(clump_neighbours=2.0 * clumpfill.neighbour_pairs(self.member_clump) / len(h["bodies"])))))
 
     def element_overlap(self):
         """The largest overlap [m] of a contact between two loading elements (punch, assists, hammers)."""
