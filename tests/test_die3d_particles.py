@@ -121,3 +121,34 @@ def test_particle_table_rows_are_valid_and_qs_clumps_has_qs_cylinders_solid_volu
     for k in ("radius", "sampleInterval", "ejectRampTime", "maxTime"):
         assert full["qs_nano"][k] == pytest.approx(base[k] / 1000)
     assert full["qs_nano"]["stateInterval"] == pytest.approx(die3d.state_interval(params(**cyl)) / 1000)
+
+
+def test_a_fill_of_clumps_from_a_template_file_keeps_them_rigid(tmp_path, monkeypatch):
+    """20 clumps drawn from a file of two templates (2 and 3 members), settled in a 4 R die: every
+    clump has one template's member count, its members' pairwise distances are the template's scaled
+    to the sphere's volume (to 1e-9: the clump stayed rigid through the fill), and no member is
+    inside another clump's member deeper than the fill's elastic overlaps (1e-2 R)."""
+    monkeypatch.setenv("YADE_EXT_OUT", str(tmp_path))
+    members = [[[0.0, 0.0, 0.45, 0.55], [0.0, 0.0, -0.45, 0.55]],
+               [[0.5, 0.0, 0.0, 0.5], [-0.25, 0.43, 0.0, 0.5], [-0.25, -0.43, 0.0, 0.5]]]
+    f = tmp_path / "t.json"
+    f.write_text(json.dumps({"templates": members}))
+    p = params(particleShape="clump", clumpTemplates=str(f), nParticles=20, dieRadius=4.0)
+    fr = die3d.fill(p)
+    clump_of, c, r = fr["clump_of"], fr["centres"], fr["radii"]
+    templates = [np.array(t) for t in members]
+    volume = {len(t): clumps.mass_properties(t[:, :3], t[:, 3])[0] for t in templates}
+    counts = set()
+    for k in range(20):
+        sel = np.flatnonzero(clump_of == k)
+        t = templates[0] if len(sel) == 2 else templates[1]
+        counts.add(len(sel))
+        scale = R * (4 / 3 * math.pi / volume[len(sel)]) ** (1 / 3)
+        assert_allclose(r[sel], scale * t[:, 3], rtol=1e-12)
+        d = np.linalg.norm(c[sel][:, None] - c[sel][None], axis=-1)
+        dt = np.linalg.norm(t[:, None, :3] - t[None, :, :3], axis=-1) * scale
+        assert_allclose(d, dt, rtol=1e-9, atol=1e-9 * R)
+    assert counts == {2, 3}
+    gap = np.linalg.norm(c[:, None] - c[None], axis=-1) - (r[:, None] + r[None])
+    other = clump_of[:, None] != clump_of[None]
+    assert gap[other].min() > -1e-2 * R

@@ -56,6 +56,7 @@ def add(centres, radii, kinds, clump_of, mats, mask):
     """The clumps in O (yade_ext.clumps.add_clump: exact mass properties of the union) of materials
     ``mats[kind]``, members in collision group ``mask``: (clump ids, member ids in the order given,
     union volume of each clump [m^3])."""
+    from yade import O
     clump_ids, member_ids, volumes = [], np.empty(len(radii), dtype=int), []
     for k in range(int(clump_of.max()) + 1):
         sel = np.flatnonzero(clump_of == k)
@@ -63,7 +64,6 @@ def add(centres, radii, kinds, clump_of, mats, mask):
         cid, mids = clumps.add_clump(centres[sel], radii[sel], mat, mask)
         clump_ids.append(cid)
         member_ids[sel] = mids
-        from yade import O
         volumes.append(O.bodies[cid].state.mass / mat.density)
     return clump_ids, member_ids.tolist(), np.array(volumes)
 
