@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from ... import energy, packing3d, recorders, runner
-from . import wall_friction
+from . import clumpfill, wall_friction
 from .parameters import state_interval
 from .tooling import core_force
 
@@ -58,7 +58,14 @@ class Compaction:
     def __init__(self, p, h, state=None):
         from yade import O
         self.p, self.h = p, h
-        self.energy = recorders.EnergySeries()
+        # clump particles rotate with anisotropic inertia: their rotational kinetic energy is
+        # corrected (yade_ext.energy.aspherical_correction); spheres need none
+        self.aspherical = h["bodies"] if h.get("volume_weights") is not None else []
+        self.energy = recorders.EnergySeries(self.aspherical)
+        self.member_clump = None  # body id -> clump index (clump particles: distinct neighbours)
+        if self.aspherical:
+            self.member_clump = np.full(max(h["ids"]) + 1, -1)
+            self.member_clump[h["ids"]] = h["fill"]["clump_of"]
         self.progress = Progress(p.progressInterval, p.quiet)
         self.chunk = max(1, int(round(state_interval(p) / O.dt)))
         self.radii_list = h["radii"].tolist()  # once: StateArrays.contactStats takes a list
@@ -73,7 +80,7 @@ class Compaction:
             return
         self.rows = []
         # the energy before anything moves: the hammers' kinetic energy is booked as input (e_in)
-        self.e0 = energy.total_on_step() - h["e_stroke"]
+        self.e0 = energy.total_on_step(aspherical=self.aspherical) - h["e_stroke"]
         self.e_in = h["e_stroke"]  # the first stroke's hammer energy; later strokes add theirs
         self.e_removed = 0.0
         self.phase, self.stroke = "start", 0
@@ -145,7 +152,8 @@ class Compaction:
         max_ov, n_pp = StateArrays.contactStats(ids, self.radii_list)
         # axial slices between the punch faces: solid fraction and mean stress (compression > 0)
         edges = np.linspace(zl, zu, p.nSlices + 1)
-        vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges)
+        weights = h.get("volume_weights")
+        vs = packing3d.slice_solid_volumes(pos[:, 2], h["radii"], edges, weights)
         vol_slice = h["area"] * (zu - zl) / p.nSlices
         # the mean stress of each particle (YADE's bodyStressTensors: Love-Weber), times its volume; the
         # traces in C++ (reading 3000 Python matrices took 7-10 ms a dense sample)
@@ -158,10 +166,12 @@ class Compaction:
         bal = energy.total_of(self.energy.sample()) - (self.e0 + self.e_in + h["work"].work - self.e_removed)
         self.rows.append(dict(t=O.time, iter=O.iter, phase=self.phase, stroke=self.stroke, z_upper=zu, z_lower=zl,
                               density=self.density((zu, zl)), upper_force=f_up, lower_force=f_low,
-                              die_force=f_die, max_overlap=max_ov, coordination=2.0 * n_pp / len(ids),
+                              die_force=f_die, max_overlap=max_ov, coordination=2.0 * n_pp / len(h.get("bodies", ids)),
                               slice_density=(vs / vol_slice).astype(np.float32), slice_stress=slice_stress.astype(np.float32),
                               energy_error=bal, e_in=self.e_in, work=h["work"].work,
-                              element_overlap=self.element_overlap() / p.radius))
+                              element_overlap=self.element_overlap() / p.radius,
+                              **({} if self.member_clump is None else
+                                 dict(clump_neighbours=2.0 * clumpfill.neighbour_pairs(self.member_clump) / len(h["bodies"])))))
         if h.get("core_facets"):
             self.rows[-1]["core_force"] = core_force(h)
 
