@@ -45,8 +45,11 @@ from yade_ext.scenarios import die3d
 ROOT = Path(yade_ext.__file__).resolve().parent.parent
 SCRIPT = ROOT / "benchmarks" / "bench_contact_loop.py"
 b = params.read_params(dict(nParticles=3000, density=0.72, steps=1000, repeats=2, threads="1,2", worker=0))
-p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, punchSpeed=10.0, unload=False))
-STATE = output.out_root() / "bench_contact_loop" / f"dense_{die3d.fill_key(p)}_{b.density}.yade.bz2"
+p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, punchSpeed=10.0, unload=False,
+                                 contactLoop="generic"))  # the state is made on the generic path: every contact in O.interactions
+# keyed by size and density only: any dense packing of the die serves (a change of the fill's code
+# need not remake it: making it takes the fill and the pressing, most of an hour on this machine)
+STATE = output.out_root() / "bench_contact_loop" / f"dense_N{b.nParticles}_{b.density}.yade.bz2"
 META = STATE.with_suffix(".json")
 
 

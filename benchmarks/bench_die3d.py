@@ -42,7 +42,7 @@ b = params.read_params(dict(nParticles=3000, steps=3000, repeats=2, threads="1,2
 
 
 def scenario(**kw):
-    return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, **kw))
+    return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, contactLoop="generic", **kw))
 
 
 def calibration():

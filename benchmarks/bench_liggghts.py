@@ -30,7 +30,7 @@ from yade_ext import engines, params, runner
 from yade_ext.scenarios import die3d
 
 b = params.read_params(dict(nParticles=3000, steps=5000, repeats=2))
-p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False))
+p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, contactLoop="generic"))
 fr = die3d.fill(p)
 R = p.radius
 
@@ -83,36 +83,42 @@ def run_liggghts(work, steps):
     return float(t) / steps, int(neigh[-1]) if neigh else None
 
 
-def run_yade(functors=None):
+def run_yade(functors=None, contact_loop="generic"):
     h = die3d.build(p, fr)
     O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
     O.trackEnergy = False
-    O.engines = engines.standard_engines(functors=functors)  # the scenario's recorders left out
+    # the scenario's recorders left out; contact_loop='own': SphereContactLoop for the particle contacts
+    engines.replace_engines(engines.standard_engines(functors=functors, contact_loop=contact_loop))
     runner.run_steps(200)
     t0 = time.perf_counter()
     runner.run_steps(b.steps)
-    return (time.perf_counter() - t0) / b.steps, sum(1 for i in O.interactions if i.isReal), len(O.interactions), O.dt
+    own = [e for e in O.engines if e.__class__.__name__ == "SphereContactLoop"]
+    contacts = sum(1 for i in O.interactions if i.isReal) + (own[0].contactCount if own else 0)
+    return (time.perf_counter() - t0) / b.steps, contacts, len(O.interactions) + (own[0].pairCount if own else 0), O.dt
 
 
 if shutil.which("liggghts") is None:
     raise SystemExit("bench_liggghts: LIGGGHTS is not installed (Debian package liggghts)")
 mindlin = engines.hertz_mindlin_functors()
 n = len(fr["radii"])
-ours, hm, lig = [], [], []
+ours, own, hm, lig = [], [], [], []
 with tempfile.TemporaryDirectory() as tmp:
     work = Path(tmp)
     for _ in range(b.repeats):
         ours.append(run_yade())
+        own.append(run_yade(contact_loop="own"))
         hm.append(run_yade(mindlin))
         dt = ours[-1][3]
         liggghts_input(work, fr["centres"], fr["radii"], dt, b.steps, p.dieRadius * R, fr["top"] + 0.02 * R)
         lig.append(run_liggghts(work, b.steps))
 t_ours, contacts, potential, dt = min(ours)
 t_hm = min(hm)[0]
+t_own, _, own_pairs, _ = min(own)
 t_lig, lig_neigh = min(lig)
 print(f"bench_liggghts: {n} particles (settled fill of the 3D die), {b.steps} steps of dt {dt:.3e} s, 1 thread, best of {b.repeats}")
 print(f"  YADE, our law      : {t_ours / n * 1e6:7.3f} µs per particle-step ({t_ours * 1e6:8.1f} µs/step; {contacts} contacts, {potential} interactions incl. potential)")
+print(f"  YADE, our law, SphereContactLoop: {t_own / n * 1e6:7.3f} µs per particle-step ({t_own * 1e6:8.1f} µs/step; {own_pairs} pairs listed)")
 print(f"  YADE, Hertz-Mindlin: {t_hm / n * 1e6:7.3f} µs per particle-step ({t_hm * 1e6:8.1f} µs/step)")
 print(f"  LIGGGHTS 3.8 hertz : {t_lig / n * 1e6:7.3f} µs per particle-step ({t_lig * 1e6:8.1f} µs/step; {lig_neigh} neighbour pairs)")
-print(f"  ratios: YADE ours / LIGGGHTS {t_ours / t_lig:.2f} (moonshot <= 1.5), YADE Hertz-Mindlin / LIGGGHTS {t_hm / t_lig:.2f}, "
-      f"ours / Hertz-Mindlin {t_ours / t_hm:.3f}")
+print(f"  ratios: YADE ours / LIGGGHTS {t_ours / t_lig:.2f}, SphereContactLoop / LIGGGHTS {t_own / t_lig:.2f} (goal <= 1.5), "
+      f"YADE Hertz-Mindlin / LIGGGHTS {t_hm / t_lig:.2f}, ours / Hertz-Mindlin {t_ours / t_hm:.3f}, generic / SphereContactLoop {t_ours / t_own:.2f}")

@@ -39,7 +39,7 @@ b = params.read_params(dict(verletDists="-0.5,-0.3,-0.15", steps=1500, repeats=2
 
 
 def scenario():
-    return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False))
+    return types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, contactLoop="generic"))
 
 
 def dense_state():

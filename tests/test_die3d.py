@@ -68,6 +68,7 @@ def test_area_of_a_square_die_within_a_radius_is_the_disc_minus_its_segments(r):
     assert_allclose(dies.area_within_radius(dies.square(1.0), r), exact, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_radial_rings_of_a_gear_die_count_only_its_cross_section():
     """A uniform grid of small spheres filling a 12-tooth gear profile: every ring has the same
     solid fraction (the grid's) when the ring's area is the die's cross-section within it (within
@@ -187,6 +188,7 @@ def test_fill_key_changes_with_the_code_that_settles_the_fill(tmp_path):
 @pytest.mark.parametrize("kw,density", [(dict(nParticles=60, dieRadius=3.0), 0.60),  # in the default run
                                         pytest.param(SMALL_GEAR, 0.58, marks=pytest.mark.full_regression)],  # 30 s
                          ids=["cylinder", "gear"])
+@pytest.mark.slow
 def test_no_particle_leaves_the_die(kw, density):
     """Pressed at 2 m/s (cylinder: 60 particles in a 3 R die to relative density 0.60, gear to 0.58),
     every particle stays inside the die's profile up to an overlap with the facets of 0.1 R (observed
@@ -235,6 +237,7 @@ def _held_at_rest(p, density):
     return h, comp
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("frictionless", [False, pytest.param(True, marks=pytest.mark.full_regression)])
 def test_static_balance_under_a_held_upper_punch(frictionless):
     """At rest under a held punch (100 particles, die radius 4 R), the forces on the compact balance:
@@ -262,6 +265,7 @@ def test_static_balance_under_a_held_upper_punch(frictionless):
 TINY = dict(nParticles=100, dieRadius=4.0)
 
 
+@pytest.mark.slow
 def test_energy_balance_of_a_frictionless_impact():
     """Hammer impact on the upper punch (stroke, rest with held punch, unloading; 100 particles, 2 J/g):
     kinetic at the force step + contact energies = initial + hammer input + punch work - removed

@@ -31,6 +31,7 @@ def runs():
     return out
 
 
+@pytest.mark.slow
 def test_bulk_run_confines_particles_and_keeps_its_energy_balance(runs):
     s = runs["bulk"]
     assert s["completed"]

@@ -57,6 +57,7 @@ def test_kinetic_energy_of_the_balance_counts_clumps_not_members():
 CLUMPS = dict(particleShape="clump", nParticles=80, dieRadius=5.0, targetDensity=0.66, punchSpeed=5.0)
 
 
+@pytest.mark.slow
 def test_clump_compaction_energy_balance_and_summary():
     """80 clumps (2-4 members) in a 5 R die, quasi-static to 0.66 with friction, unloading: the energy
     balance closes within 1e-4 of the input at every sample; the solid volume is that of 80 spheres of

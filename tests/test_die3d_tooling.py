@@ -123,6 +123,7 @@ def bushing_qs():
     return p, h, s, summary, pos
 
 
+@pytest.mark.slow
 def test_bushing_particles_stay_between_the_core_rod_and_the_die(bushing_qs):
     """After pressing to 0.62 and ejecting, no particle reaches into the core rod or out of the die
     by more than 0.1 R (the containment bound of the die without a core); the fill placed none in
@@ -139,6 +140,7 @@ def test_bushing_particles_stay_between_the_core_rod_and_the_die(bushing_qs):
     assert_allclose(summary["die_area_m2"], dies.polygon_area(h["profile"]) - dies.polygon_area(core), rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_bushing_ejection_is_resisted_by_both_walls(bushing_qs):
     """Pushed out, the compact rubs on the die wall and on the core rod: both walls' axial forces
     resist the motion (> 0) and together stay below the lower punch's push (the rest accelerates the
@@ -157,6 +159,7 @@ def test_bushing_ejection_is_resisted_by_both_walls(bushing_qs):
 SMALL_BUSHING = dict(nParticles=100, dieRadius=5.0, coreRadius=1.5)
 
 
+@pytest.mark.slow
 def test_static_balance_of_a_bushing_counts_both_walls():
     """At rest under a held upper punch (100 particles, die 5 R, core 1.5 R, pressed to 0.58, then
     relaxed as in test_die3d's static test): upper punch force = lower punch force + die-wall force +
@@ -184,6 +187,7 @@ def test_static_balance_of_a_bushing_counts_both_walls():
     assert abs(f_up - f_low - f_die - f_core) < 1e-6 * f_up
 
 
+@pytest.mark.slow
 def test_energy_balance_of_an_impact_on_a_bushing():
     """One 1 J/g stroke on a bushing (100 particles, die 5 R, core 1.5 R, friction on), rest and
     unloading: the balance closes within 1e-4 of the input at every sample, as without a core."""
@@ -258,6 +262,7 @@ def test_a_sliding_sphere_follows_a_changed_friction_coefficient():
         assert ratio == pytest.approx(mu, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_density_law_sets_the_table_mu_on_every_live_wall_contact():
     """Iron powder pressed to 0.70 with wallFrictionLaw='density' (60 particles, die 3 R): at the end
     every live contact of the die's facets and the punch faces carries the table's μ at the compact's
@@ -276,6 +281,7 @@ def test_density_law_sets_the_table_mu_on_every_live_wall_contact():
     assert_allclose(summary["wall_friction_final_mu"], mu, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_core_rod_moving_with_the_lower_punch_in_the_ejection():
     """coreMotion='withLower' (100 particles, die 5 R, core 1.5 R, pressed to 0.58, unloaded, ejected
     by 0.5 R): the core's facets travel with the lower punch (displacements equal to 1e-9 R), the

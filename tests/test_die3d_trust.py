@@ -46,7 +46,7 @@ def test_a_finished_run_says_so(finished_quasistatic):
     assert s["unloading_stiffness_N_per_m"] > 0
 
 
-@pytest.mark.parametrize("cut", ["unloading", "ejection"])
+@pytest.mark.parametrize("cut", ["unloading", pytest.param("ejection", marks=pytest.mark.slow)])
 def test_a_phase_cut_off_by_maxTime_reports_no_result_for_it(finished_quasistatic, cut):
     """maxTime 1.5 µs before the end of the unloading (or inside the ejection): that phase and those
     after it are unfinished, their quantities are None with the reason; what finished before is

@@ -149,3 +149,17 @@ def test_read_params_checks_the_ranges(scenario, argument):
     name = argument.split("=")[0]
     with pytest.raises(ValueError, match=rf"parameter {name}=.* is outside its allowed range"):
         params.read_params(MODULES[scenario].DEFAULTS, argv=[argument])
+
+
+def test_every_row_of_the_die_tables_passes_the_parameter_check():
+    """A table row with a bad value would fail only when its (hours-long) job starts: every row of every
+    3D die table is checked here, as scripts/die_3d.py checks it before building anything."""
+    from yade_ext import sweep
+    tables = sorted((ROOT / "scripts" / "tables").glob("die_3d*.table"))
+    assert len(tables) >= 5
+    for table in tables:
+        rows = sweep.read_rows(table)
+        assert rows, table
+        for row in rows:
+            values = {k: eval(v) for k, v in row.values.items()}  # the table's cells are Python expressions
+            die3d.check(types.SimpleNamespace(**dict(die3d.DEFAULTS, **values)))
