@@ -4,6 +4,7 @@
 #include "ElastoPlasticAdhesive.hpp"
 #include "BulkResponse.hpp"
 #include "ContactStep.hpp"
+#include "EnergySlots.hpp"
 #include "TangentialMass.hpp"
 #include <core/InteractionLoop.hpp>
 #include <core/Omega.hpp>
@@ -28,14 +29,11 @@ namespace {
 	std::string       raisedMessage; // last fault thrown by the engine, for runner.run_steps
 	std::atomic<bool> faultPending { false };
 
-	// The energy names, built once: EnergyTracker::add takes a const std::string&, and a literal
-	// longer than the small-string buffer (15 characters: "plasticDissipation",
-	// "frictionDissipation") was a malloc and a free per contact and step (perf: ~6 % of a dense 3D
-	// impact step).
-	const std::string elasticStoredName       = "elasticStored";
-	const std::string plasticDissipationName  = "plasticDissipation";
-	const std::string adhesionWorkName        = "adhesionWork";
-	const std::string frictionDissipationName = "frictionDissipation";
+	// the energy names (cpp/EnergySlots.hpp: built once)
+	const std::string& elasticStoredName       = epa::elasticStoredName();
+	const std::string& plasticDissipationName  = epa::plasticDissipationName();
+	const std::string& adhesionWorkName        = epa::adhesionWorkName();
+	const std::string& frictionDissipationName = epa::frictionDissipationName();
 
 	std::string materialName(const Material& m)
 	{
@@ -403,19 +401,7 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyId
 	if (energyIdsIter.load(std::memory_order_acquire) == iter) return;
 	const std::lock_guard<std::mutex> lock(energyMutex);
 	if (energyIdsIter.load(std::memory_order_relaxed) == iter) return;
-	EnergyTracker& e      = *scene->energy;
-	auto           lookup = [&](const std::string& name, int& ix, bool reset) {
-                const auto f = e.names.find(name);
-                if (f != e.names.end()) ix = f->second; // also after O.energy.clear(): never a stale slot
-                else {
-                        ix = -1;
-                        e.findId(name, ix, reset);
-                }
-	};
-	lookup(elasticStoredName, elasticIx, true);
-	lookup(plasticDissipationName, plasticIx, false);
-	lookup(adhesionWorkName, adhesionIx, false);
-	lookup(frictionDissipationName, frictionIx, false);
+	epa::lookUpLawEnergySlots(*scene->energy, elasticIx, plasticIx, adhesionIx, frictionIx);
 	energyIdsIter.store(iter, std::memory_order_release);
 }
 

@@ -1,4 +1,5 @@
 #include "InteractionOrder.hpp"
+#include "NeighbourGrid.hpp"
 #include <core/InteractionContainer.hpp>
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -15,19 +16,7 @@ namespace yade {
 YADE_PLUGIN((InteractionOrder));
 CREATE_LOGGER(InteractionOrder);
 
-namespace {
-	// Spread the low 21 bits of x to every third bit (the 3D Morton interleave).
-	uint64_t spreadBits(uint64_t x)
-	{
-		x &= 0x1fffff;
-		x = (x | x << 32) & 0x1f00000000ffffULL;
-		x = (x | x << 16) & 0x1f0000ff0000ffULL;
-		x = (x | x << 8) & 0x100f00f00f00f00fULL;
-		x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-		x = (x | x << 2) & 0x1249249249249249ULL;
-		return x;
-	}
-}
+using nbr::spreadBits; // the Morton interleave, shared with SphereContactLoop (NeighbourGrid.hpp)
 
 void InteractionOrder::action()
 {

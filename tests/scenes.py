@@ -27,3 +27,13 @@ def two_sphere_collision(v, adhesion=False, friction=False, dt_factor=0.2, gap=1
 def relative_velocity(id1, id2):
     from yade import O
     return (O.bodies[id2].state.vel - O.bodies[id1].state.vel)[0]
+
+
+def morton_bit_loop(cell):
+    """3D Morton code of integer cell coordinates, bit by bit (x in bit 0, y in bit 1, z in bit 2): an
+    independent check of the C++'s bit spreading (InteractionOrder, SphereContactLoop's neighbour list)."""
+    code = 0
+    for bit in range(21):
+        for axis in range(3):
+            code |= ((int(cell[axis]) >> bit) & 1) << (3 * bit + axis)
+    return code

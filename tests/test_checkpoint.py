@@ -115,7 +115,7 @@ def assert_same_bookkeeping(a, b):
     assert len(b["resumes"]) == 1 and a["resumes"] == []
 
 
-@pytest.mark.parametrize("phase,after", [("loading", 3), ("unloading", 2), ("ejection", 1)])
+@pytest.mark.parametrize("phase,after", [("loading", 3), pytest.param("unloading", 2, marks=pytest.mark.slow), ("ejection", 1)])
 def test_quasistatic_run_resumed_in_any_phase_is_the_uninterrupted_run(tmp_path, phase, after):
     """The punch is kinematic: the densities are the same to rounding over the whole run, and so
     are the results that integrate over the packing (peak pressure, work, springback). Not the
@@ -159,6 +159,7 @@ def test_vtk_snapshots_written_before_the_checkpoint_are_in_the_resumed_run(tmp_
     assert all(Path(f).is_file() and Path(f).stat().st_size > 0 for f in b["vtk_files"])
 
 
+@pytest.mark.slow
 def test_other_parameters_or_resume_false_do_not_resume(tmp_path):
     p = params(**SMALL_QS)
     stopping = StoppingCheckpoint("die_3d", p.description, die3d.checkpoint(p).params, 1.0, root=tmp_path,
@@ -301,6 +302,7 @@ def _rerun_and_compare(args, out, checkpoints, ref):
     return got
 
 
+@pytest.mark.slow
 def test_killed_script_resumes(script_reference):
     """scripts/die_3d.py through bin/yade, killed (SIGKILL) once it has written a checkpoint in the
     unloading phase, started again with the same arguments: it resumes, its results are those of a
@@ -311,6 +313,7 @@ def test_killed_script_resumes(script_reference):
     _rerun_and_compare(args, out, checkpoints, ref)
 
 
+@pytest.mark.slow
 def test_sigusr1_writes_a_checkpoint_at_once(script_reference):
     """With checkpoints an hour apart, ``kill -USR1`` makes the running script write one at its next
     sample; killed after it, the script resumes from it."""

@@ -41,6 +41,7 @@ def test_bulk_run_confines_particles_and_keeps_its_energy_balance(runs):
     assert "bulkStored" in s["energies_final_J"]
 
 
+@pytest.mark.slow
 def test_same_fill_and_a_harder_press_with_the_bulk_response(runs):
     b, n = runs["bulk"], runs["none"]
     assert b["fill_relative_density"] == n["fill_relative_density"]

@@ -201,6 +201,7 @@ def test_energy_balance_of_an_impact_on_a_bushing():
 
 # --- precompaction ------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_precompaction_reaches_its_density_then_the_stroke_keeps_the_energy_balance():
     """Impact mode with precompactDensity = fill + 0.04 (100 particles, die 4 R): the press phase
     ends at the target (above it by less than one state sample of punch travel: 1e-3 here), the

@@ -46,7 +46,7 @@ def test_a_finished_run_says_so(finished_quasistatic):
     assert s["unloading_stiffness_N_per_m"] > 0
 
 
-@pytest.mark.parametrize("cut", ["unloading", pytest.param("ejection", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("cut", [pytest.param(c, marks=pytest.mark.slow) for c in ("unloading", "ejection")])
 def test_a_phase_cut_off_by_maxTime_reports_no_result_for_it(finished_quasistatic, cut):
     """maxTime 1.5 µs before the end of the unloading (or inside the ejection): that phase and those
     after it are unfinished, their quantities are None with the reason; what finished before is
@@ -68,6 +68,7 @@ def test_a_phase_cut_off_by_maxTime_reports_no_result_for_it(finished_quasistati
     assert s["max_upper_punch_pressure_Pa"] == full["max_upper_punch_pressure_Pa"]
 
 
+@pytest.mark.slow
 def test_the_script_exits_with_status_3_when_a_phase_did_not_finish(tmp_path):
     """Through bin/yade: the results are written (summary with completed = false and the reason)
     and the exit status is 3."""
@@ -86,6 +87,7 @@ def test_the_script_exits_with_status_3_when_a_phase_did_not_finish(tmp_path):
 
 # --- impact, then unloading and ejection ----------------------------------------------------------
 
+@pytest.mark.slow
 def test_impact_then_unloading_and_ejection_keeps_the_energy_balance_and_the_elements_apart():
     """One 0.5 J/g stroke, rest, unloading and ejection (60 particles): the hammer is held and moved
     out of the punches' way before they move kinematically, and the punch's work counts on every

@@ -13,8 +13,10 @@ import types
 from pathlib import Path
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
+from scenes import morton_bit_loop as morton
 from yade_ext import runner
 from yade_ext.scenarios import die3d
 
@@ -26,15 +28,6 @@ def params(**kw):
     # the generic path: InteractionOrder sorts the interaction container, which then holds every contact
     return types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, nParticles=200, dieRadius=5.0, contactLoop="generic",
                                         punchSpeed=10.0, unload=False, **kw))
-
-
-def morton(cell):
-    """3D Morton code of integer cell coordinates, bit by bit (x in bit 0, y in bit 1, z in bit 2)."""
-    code = 0
-    for bit in range(21):
-        for axis in range(3):
-            code |= ((int(cell[axis]) >> bit) & 1) << (3 * bit + axis)
-    return code
 
 
 def python_keys():
@@ -63,6 +56,7 @@ def pressed_scene(steps=3000):
     return h
 
 
+@pytest.mark.slow
 def test_sorted_container_follows_the_morton_curve_and_keeps_every_pair():
     from yade import O
     from yade.wrapper import InteractionOrder

@@ -106,6 +106,7 @@ def tableting_run():
     return out
 
 
+@pytest.mark.slow
 def test_tableting_punches_follow_the_prescribed_motion(tableting_run):
     h, s, _, (residual, scale) = tableting_run
     for t, zu, zl, ph in zip(s["time"], s["z_upper"], s["z_lower"], s["phase"]):
@@ -117,6 +118,7 @@ def test_tableting_punches_follow_the_prescribed_motion(tableting_run):
     assert residual < 1e-9 * scale
 
 
+@pytest.mark.slow
 def test_tableting_forces_are_physical(tableting_run):
     _, s, _, _ = tableting_run
     # the die's lower cap and the lower punch are coincident planes (as in LAMMPS): equal forces

@@ -4,15 +4,8 @@ Morton curve of the pairs' midpoints computed here bit by bit (not with the C++'
 import numpy as np
 import pytest
 
+from scenes import morton_bit_loop as morton
 from yade_ext import _contact_law as law
-
-
-def morton(cell):
-    code = 0
-    for bit in range(21):
-        for axis in range(3):
-            code |= ((int(cell[axis]) >> bit) & 1) << (3 * bit + axis)
-    return code
 
 
 def brute_force(pos, radii, skin):

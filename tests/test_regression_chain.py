@@ -12,6 +12,7 @@ import pytest
 from yade_ext import regression
 
 FAST = ("paperA_default", "al_voids")
+SLOW = ("al_voids",)  # 12 s on the project's machine: with --slow
 
 
 def _rows():
@@ -22,7 +23,7 @@ def run_and_compare(desc):
     regression.run_and_compare("chain_1d", desc)
 
 
-@pytest.mark.parametrize("desc", FAST)
+@pytest.mark.parametrize("desc", [pytest.param(d, marks=pytest.mark.slow) if d in SLOW else d for d in FAST])
 def test_fast_subset(desc):
     run_and_compare(desc)
 

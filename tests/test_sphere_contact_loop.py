@@ -128,6 +128,7 @@ def test_collisions_in_a_compressed_box_follow_the_generic_path():
     assert o["energy"]["plasticDissipation"] > 0 and o["energy"]["adhesionWork"] != 0 and o["energy"]["frictionDissipation"] > 0
 
 
+@pytest.mark.slow
 def test_dense_die_compaction_follows_the_generic_path():
     """The 3D die (200 spheres, radius 5 R, friction) pressed at 10 m/s from its settled fill, 10 000
     steps. The settling packing is chaotic too: a reorder of the generic path's sums alone departs from

@@ -1,0 +1,208 @@
+/*************************************************************************
+*  yade_ext — SphereContactLoop: the pair list (neighbour-list builds,   *
+*  the generic path's contacts taken over, histories kept apart)         *
+*************************************************************************/
+#include "SphereContactLoop.hpp"
+#include "ElastoPlasticAdhesive.hpp"
+#include "NeighbourGrid.hpp"
+#include <core/Scene.hpp>
+#include <pkg/dem/ScGeom.hpp>
+#include <limits>
+
+namespace yade {
+
+// Contacts the generic path made between particles (a run started without this engine, a scene
+// loaded from such a run): their state is parked for rebuild() and the interactions leave the container.
+void SphereContactLoop::importGenericContacts()
+{
+	std::vector<std::pair<Body::id_t, Body::id_t>> drop;
+	for (const auto& I : *scene->interactions) {
+		const int a = I->getId1() < (int)localOf.size() ? localOf[I->getId1()] : -1;
+		const int b = I->getId2() < (int)localOf.size() ? localOf[I->getId2()] : -1;
+		if (a < 0 || b < 0) continue;
+		drop.emplace_back(I->getId1(), I->getId2());
+		const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
+		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
+		if (!I->isReal() || !phys || !geom || !phys->started) continue;
+		const Body::id_t id1 = std::min(I->getId1(), I->getId2()), id2 = std::max(I->getId1(), I->getId2());
+		const bool       same = I->getId1() == id1; // else the vectors on "body 2" point the other way
+		Parked           q;
+		q.v.shearForce            = same ? phys->shearForce : Vector3r(-phys->shearForce);
+		q.v.ks                    = phys->ks;
+		q.v.yielded               = phys->yielded;
+		q.v.maxOverlap            = phys->maxOverlap;
+		q.v.maxContactRadius      = phys->maxContactRadius;
+		q.v.residualOverlap       = phys->residualOverlap;
+		q.v.plasticDissipation    = phys->plasticDissipation;
+		q.v.adhesionWork          = phys->adhesionWork;
+		q.v.frictionDissipation   = phys->frictionDissipation;
+		q.v.prevOverlap           = phys->prevOverlap;
+		q.v.prevAdhesionForce     = phys->prevAdhesionForce;
+		q.v.overlap               = phys->overlap;
+		q.v.contactRadius         = phys->contactRadius;
+		q.v.branch                = phys->branch;
+		q.v.normalForceNoAdhesion = phys->normalForceNoAdhesion;
+		q.v.adhesionForce         = phys->adhesionForce;
+		q.v.kn                    = phys->kn;
+		q.v.elasticEnergy         = phys->elasticEnergy;
+		q.v.normalForce           = phys->normalForce.dot(geom->normal);
+		q.normal                  = same ? geom->normal : Vector3r(-geom->normal);
+		q.contactPoint            = geom->contactPoint;
+		q.active                  = true;
+		q.bulkForce               = phys->bulkForce;
+		q.bulkStiffness           = phys->bulkStiffness;
+		q.body1                   = Body::byId(id1, scene);
+		q.body2                   = Body::byId(id2, scene);
+		parked[key(id1, id2)]     = q;
+	}
+	for (const auto& d : drop)
+		scene->interactions->erase(d.first, d.second, -1);
+	// the separated histories of particle pairs kept by the generic law
+	for (const auto& p : law->separatedContacts()) {
+		if (p->id1 < 0 || p->id2 < 0 || p->id1 >= (int)localOf.size() || p->id2 >= (int)localOf.size()) continue;
+		if (localOf[p->id1] < 0 || localOf[p->id2] < 0 || parked.count(key(p->id1, p->id2))) continue;
+		Parked q;
+		q.v.yielded             = p->yielded;
+		q.v.maxOverlap          = p->maxOverlap;
+		q.v.maxContactRadius    = p->maxContactRadius;
+		q.v.residualOverlap     = p->residualOverlap;
+		q.v.plasticDissipation  = p->plasticDissipation;
+		q.v.adhesionWork        = p->adhesionWork;
+		q.v.frictionDissipation = p->frictionDissipation;
+		q.body1                 = Body::byId(p->id1, scene);
+		q.body2                 = Body::byId(p->id2, scene);
+		parked[key(p->id1, p->id2)] = q;
+	}
+}
+
+bool SphereContactLoop::isCurrent(const Parked& q) const
+{
+	const auto& bodies = *scene->bodies;
+	auto        same   = [&](const boost::weak_ptr<Body>& ref) {
+                const shared_ptr<Body> b = ref.lock();
+                return b && b->id >= 0 && b->id < (Body::id_t)bodies.size() && bodies[b->id] == b;
+	};
+	return same(q.body1) && same(q.body2);
+}
+
+int SphereContactLoop::countSeparated() const
+{
+	int n = 0;
+	for (const auto& p : pairList)
+		if (p.hasHistory && !p.active) ++n;
+	for (const auto& q : parked)
+		if (!q.second.active && isCurrent(q.second)) ++n;
+	return n;
+}
+
+// Before the particle table is rebuilt (bodies added, erased, resized), every pair with a history is
+// parked, bound to the bodies of the old table.
+void SphereContactLoop::parkAll()
+{
+	for (size_t k = 0; k < pairList.size(); ++k) {
+		const Pair& p = pairList[k];
+		if (!p.hasHistory) continue;
+		Parked q;
+		q.v            = pairRecords[k].v;
+		q.normal       = pairRecords[k].normal;
+		q.contactPoint = pairRecords[k].contactPoint;
+		q.active       = p.active;
+		q.bulkForce     = pairRecords[k].bulkForce;
+		q.bulkStiffness = pairRecords[k].bulkStiffness;
+		q.body1        = particleRefs[p.a];
+		q.body2        = particleRefs[p.b];
+		parked[key(p.id1, p.id2)] = q;
+	}
+	pairList.clear();
+	pairRecords.clear();
+	posAtBuild.clear();
+}
+
+void SphereContactLoop::rebuild()
+{
+	Real rmin = std::numeric_limits<Real>::infinity();
+	for (Real r : radius)
+		rmin = std::min(rmin, r);
+	skinUsed = skin > 0 ? skin : Real(0.3) * rmin;
+	std::unordered_map<long long, size_t> old;
+	old.reserve(2 * pairList.size());
+	for (size_t k = 0; k < pairList.size(); ++k)
+		old[key(pairList[k].id1, pairList[k].id2)] = k;
+	// the Morton order on a grid of the smallest diameter, as InteractionOrder
+	const auto         found = nbr::pairsWithin(pos, radius, skinUsed, 2 * rmin);
+	std::vector<Pair>   newPairs;
+	std::vector<Record> newRecords;
+	newPairs.reserve(found.size());
+	newRecords.reserve(found.size());
+	std::vector<char>   kept(pairList.size(), 0);
+	std::vector<size_t> needConstants;
+	for (const auto& ab : found) {
+		Pair p { particleIds[ab.first], particleIds[ab.second], ab.first, ab.second, false, false, true, 0 };
+		const long long kk = key(p.id1, p.id2);
+		const auto      o  = old.find(kk);
+		if (o != old.end()) {
+			const Pair& q = pairList[o->second];
+			p.active = q.active;
+			p.hasHistory = q.hasHistory;
+			p.valid = q.valid;
+			p.frictionModel = q.frictionModel;
+			newPairs.push_back(p);
+			newRecords.push_back(pairRecords[o->second]);
+			kept[o->second] = 1;
+			continue;
+		}
+		Record     r;
+		const auto pk = parked.find(kk);
+		if (pk != parked.end()) {
+			if (isCurrent(pk->second)) {
+				r.v            = pk->second.v;
+				r.normal       = pk->second.normal;
+				r.contactPoint = pk->second.contactPoint;
+				r.bulkForce     = pk->second.bulkForce;
+				r.bulkStiffness = pk->second.bulkStiffness;
+				p.active       = pk->second.active;
+				p.hasHistory   = true;
+			}
+			parked.erase(pk);
+		}
+		newPairs.push_back(p);
+		newRecords.push_back(r);
+		if (p.active) needConstants.push_back(newPairs.size() - 1);
+	}
+	// pairs that left the list keep their history, bound to their bodies
+	for (size_t k = 0; k < pairList.size(); ++k) {
+		if (kept[k] || !pairList[k].hasHistory) continue;
+		Parked q;
+		q.v     = pairRecords[k].v;
+		q.body1 = particleRefs[pairList[k].a];
+		q.body2 = particleRefs[pairList[k].b];
+		parked[key(pairList[k].id1, pairList[k].id2)] = q;
+	}
+	pairList.swap(newPairs);
+	pairRecords.swap(newRecords);
+	// constants of the contacts carried in (the others get theirs when they start)
+	for (size_t k : needConstants)
+		setConstants(k);
+	// parked contacts whose pair is no longer near (a body was erased or replaced) and dead histories go
+	for (auto it = parked.begin(); it != parked.end();)
+		if (it->second.active || !isCurrent(it->second)) it = parked.erase(it);
+		else ++it;
+	posAtBuild = pos;
+	pairCount  = int(pairList.size());
+	++rebuilds;
+}
+
+void SphereContactLoop::setConstants(size_t k)
+{
+	Pair&                   p  = pairList[k];
+	const shared_ptr<Body>& b1 = (*scene->bodies)[p.id1];
+	const shared_ptr<Body>& b2 = (*scene->bodies)[p.id2];
+	shared_ptr<Interaction> I(new Interaction(p.id1, p.id2));
+	ip2->go(b1->material, b2->material, I);
+	const auto* phys = static_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
+	p.valid          = phys->valid;
+	p.frictionModel  = phys->frictionModel;
+	if (p.valid) pairRecords[k].k = phys->constants();
+}
+
+} // namespace yade
