@@ -96,7 +96,7 @@ public:
 
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SphereContactLoop,GlobalEngine,"The contacts between particles (standalone spheres of :yref:`ElastoPlasticAdhesiveMat` sharing one groupMask) in flat arrays with a neighbour list of its own: the work of the collider, :yref:`InteractionLoop`, Ig2_Sphere_Sphere_ScGeom, the Ip2 and :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive` for those pairs, with the same per-contact arithmetic (cpp/ContactStep.hpp). Put it after the collider and before InteractionLoop, which handles every other contact (the collider is set to skip particle pairs). Energies, faults, history across separation and O.save/O.load as on the generic path; the law's ``keepSeparated`` and ``slidingStopFraction`` are read from the scene's Law2. See cpp/SphereContactLoop.hpp.",
-		((Real,skin,0,,"Skin of the neighbour list [m]: pairs closer than $r_1+r_2+$skin are listed, and the list is rebuilt when a particle has moved skin/2 since the last build. 0 = 0.3 x the smallest particle radius. Must be >= 0."))
+		((Real,skin,0,,"Skin $s$ of the neighbour list [m]: pairs closer than $r_1+r_2+s$ are listed, and the list is rebuilt when a particle has moved $s/2$ since the last build. 0 = 0.3 x the smallest particle radius. Must be >= 0."))
 		((int,particleMask,0,,"groupMask of the particles handled here; 0 = the mask of the standalone spheres of ElastoPlasticAdhesiveMat (they must then share one)."))
 		((long,rebuilds,0,(Attr::readonly|Attr::noSave),"Neighbour-list builds so far."))
 		((int,pairCount,0,(Attr::readonly|Attr::noSave),"Pairs in the neighbour list."))
