@@ -25,14 +25,21 @@ Real StateArrays::kineticOnStep()
 		const State&    s = *b->state;
 		const Vector3r& f = scene->forces.getForce(b->id);
 		const Vector3r& t = scene->forces.getTorque(b->id);
+		// an aspherical body rotating freely (a clump): NewtonIntegrator advances its world angular
+		// momentum, L(n+1/2) = L(n-1/2) + T dt; the frame-free pairing 1/2 w(n+1/2).(L(n+1/2) - T dt) is
+		// the rotational twin of the translational one (the principal moments with world components of w
+		// are not, for a rotated body)
+		const bool freeAspherical = b->isAspherical() && !(s.blockedDOFs & State::DOF_RXRYRZ);
 		for (int i = 0; i < 3; ++i) {
 			const Real v      = s.vel[i];
 			const Real freeT  = (s.blockedDOFs & State::axisDOF(i, false)) ? 0 : 1;
 			total            += 0.5 * s.mass * v * (v - freeT * f[i] * dt / s.mass);
+			if (freeAspherical) continue;
 			const Real w      = s.angVel[i];
 			const Real freeR  = (s.blockedDOFs & State::axisDOF(i, true)) ? 0 : 1;
 			if (s.inertia[i] > 0) total += 0.5 * s.inertia[i] * w * (w - freeR * t[i] * dt / s.inertia[i]);
 		}
+		if (freeAspherical) total += 0.5 * s.angVel.dot(s.angMom - t * dt);
 	}
 	return total;
 }

@@ -24,10 +24,11 @@ def params(**kw):
 
 def test_kinetic_energy_of_the_balance_counts_clumps_not_members():
     """Three clumps in free flight (no contact, no gravity), translating and spinning: the balance's
-    kinetic energy (C++ StateArrays.kineticOnStep and its Python twin, with the aspherical
-    correction for the clumps) is sum 1/2 m v^2 + 1/2 w.I w of the clumps, computed here from their
-    states in the principal frame; counting the members too would add their (placeholder) masses'
-    energy."""
+    kinetic energy (C++ StateArrays.kineticOnStep and its Python twin, both with the frame-free
+    rotational term of aspherical bodies) is sum 1/2 m v^2 + 1/2 w.I w of the clumps, computed here
+    from their states in the principal frame; counting the members too would add their
+    (placeholder) masses' energy, and the principal moments paired with the world components of w
+    (the per-axis term of spheres) are off for these rotated clumps by more than 1e-3."""
     from yade import O
     mat = materials.aluminium(adhesion=False, friction=False)
     O.materials.append(mat)
@@ -47,11 +48,15 @@ def test_kinetic_energy_of_the_balance_counts_clumps_not_members():
         w = np.array(s.ori.conjugate() * s.angVel)  # principal frame
         expected += 0.5 * s.mass * s.vel.squaredNorm() + 0.5 * float(np.dot(np.array(s.inertia), w * w))
     assert len(O.interactions) == 0
-    assert_allclose(energy.kinetic_on_step(aspherical=cids), expected, rtol=1e-12)
-    assert_allclose(energy.kinetic_on_step(O, aspherical=cids), expected, rtol=1e-12)
-    # StateArrays.kineticOnStep alone pairs the world angular velocity with the principal moments:
-    # off for a rotated aspherical clump (the correction is not zero here)
-    assert abs(energy.kinetic_on_step() - expected) > 1e-3 * expected
+    assert_allclose(energy.kinetic_on_step(), expected, rtol=1e-12)
+    assert_allclose(energy.kinetic_on_step(O), expected, rtol=1e-12)
+    per_axis = 0.0
+    for cid in cids:
+        s = O.bodies[cid].state
+        t = O.forces.t(cid)
+        per_axis += 0.5 * s.mass * s.vel.squaredNorm() + sum(0.5 * s.inertia[k] * s.angVel[k] * (s.angVel[k] - t[k] * O.dt / s.inertia[k])
+                                                            for k in range(3))
+    assert abs(per_axis - expected) > 1e-3 * expected
 
 
 CLUMPS = dict(particleShape="clump", nParticles=80, dieRadius=5.0, targetDensity=0.66, punchSpeed=5.0)

@@ -90,3 +90,14 @@ def test_recorder_rejects_unknown_ids():
     O.engines = O.engines[:-1] + [rec.engine] + O.engines[-1:]
     with pytest.raises(ValueError, match=r"ids\[1\]=99 is not a body"):  # the C++ std::invalid_argument
         runner.run_steps(2)
+
+
+def test_material_factories_set_or_refuse_every_override():
+    """A preset's keyword that is an attribute of the material reaches it (highDensity='bulk' was
+    silently dropped before session 11); a keyword that is neither a preset property nor an
+    attribute is refused by name; preset properties replace the preset's values."""
+    from yade_ext import materials
+    m = materials.aluminium(highDensity="bulk", psiB=0.4, young=60e9)
+    assert (m.highDensity, m.psiB, m.young) == ("bulk", 0.4, 60e9)
+    with pytest.raises(ValueError, match="youngs"):
+        materials.iron(youngs=1e9)

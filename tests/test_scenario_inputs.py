@@ -62,7 +62,7 @@ BAD = {
         ("sampleInterval", 1.0), ("stateInterval", -1e-6), ("stateInterval", 1.0), ("vtkSnapshots", "True"),
         ("progressInterval", -1.0), ("checkpointInterval", -1.0), ("resume", 2), ("quiet", None),
         ("coreRadius", -1.0), ("coreRadius", 14.0), ("coreRadius", 16.0), ("coreSegments", 2), ("coreStl", "/nonexistent.stl"),
-        ("coreMotion", "up"), ("wallFrictionLaw", "linear"), ("wallFrictionTable", "7.5:0.07,4.0:0.14"),
+        ("coreMotion", "up"), ("levelRadii", 7.5), ("levelHeights", 0), ("levelMotions", None), ("wallFrictionLaw", "linear"), ("wallFrictionTable", "7.5:0.07,4.0:0.14"),
         ("wallFrictionTable", "4.0:1.2"), ("wallFrictionTable", "4.0"), ("wallFrictionUpdate", 0), ("precompactDensity", 1.0),
         ("precompactDensity", -0.1),
     ],

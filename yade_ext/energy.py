@@ -23,19 +23,18 @@ def tracker_energies(omega=None):
     return {n: float(d.get(n, 0.0)) for n in ALL_NAMES}
 
 
-def energies(omega=None, aspherical=()):
-    """The energies of the balance [J]: ``kinetic`` = :func:`kinetic_on_step` (dynamic bodies;
-    ``aspherical``: see there), the contact law's stored and dissipated energies from the tracker
-    (missing ones are 0)."""
+def energies(omega=None):
+    """The energies of the balance [J]: ``kinetic`` = :func:`kinetic_on_step` (dynamic bodies), the
+    contact law's stored and dissipated energies from the tracker (missing ones are 0)."""
     e = tracker_energies(omega)
-    e["kinetic"] = float(kinetic_on_step(omega, aspherical))
+    e["kinetic"] = float(kinetic_on_step(omega))
     return e
 
 
-def total(omega=None, aspherical=()):
+def total(omega=None):
     """Kinetic (:func:`kinetic_on_step`) + stored + dissipated energy [J]; equals the initial
     kinetic energy plus the work put in from outside (imposed motions), to O(dt^2)."""
-    return total_of(energies(omega, aspherical))
+    return total_of(energies(omega))
 
 
 def total_of(e):
@@ -54,7 +53,7 @@ def _free_mask(blocked, rotational):
     return [0.0 if a in blocked else 1.0 for a in axes]
 
 
-def kinetic_on_step(omega=None, aspherical=()):
+def kinetic_on_step(omega=None):
     """Kinetic energy at the time of the last contact-force evaluation [J].
 
     YADE's tracker reports ``kinetic`` with the velocity v(n-1/2) of the leapfrog scheme, half a
@@ -63,41 +62,18 @@ def kinetic_on_step(omega=None, aspherical=()):
     the step from v(n+1/2) and the force F(n) (v(n-1/2) = v(n+1/2) - F dt/m on the free DOFs), is the
     kinetic energy that conserves with the contact energies at x(n) to O(dt^2).
 
-    Computed in C++ (``StateArrays.kineticOnStep``: a Python loop over 3000 bodies took 30 ms);
-    :func:`kinetic_on_step_python` is the same sum in Python, kept as its independent check.
+    Rotations: for an aspherical body rotating freely (a clump of overlapping spheres)
+    NewtonIntegrator advances the world angular momentum, L(n+1/2) = L(n-1/2) + T dt, and derives
+    w(n+1/2) from it; the pairing 1/2 w(n+1/2).(L(n+1/2) - T dt) is the rotational analogue of the
+    translational one, in any frame. Other bodies (spheres, loading elements whose rotations are
+    blocked) take 1/2 I_k w_k (w_k - T_k dt / I_k) per axis, exact for isotropic inertia.
 
-    Both take the rotational term with the world components of the angular velocity and the
-    principal moments, exact for isotropic inertia (spheres, loading elements that do not rotate)
-    only; ``aspherical`` lists bodies (clump particles) whose rotational term is replaced by the
-    frame-free one (:func:`aspherical_correction`)."""
+    Computed in C++ (``StateArrays.kineticOnStep``: a Python loop over 3000 bodies took 30 ms);
+    :func:`kinetic_on_step_python` is the same sum in Python, kept as its independent check."""
     if omega is None:
         from yade.wrapper import StateArrays
-        k = StateArrays.kineticOnStep()
-    else:
-        k = kinetic_on_step_python(omega)
-    return k + aspherical_correction(aspherical, omega) if len(aspherical) else k
-
-
-def aspherical_correction(ids, omega=None):
-    """The exact rotational term minus :func:`kinetic_on_step_python`'s for the bodies ``ids``
-    (freely rotating, e.g. clumps of overlapping spheres) [J]. For an aspherical body NewtonIntegrator
-    advances the world angular momentum, L(n+1/2) = L(n-1/2) + T dt, and derives w(n+1/2) from it; the
-    pairing 1/2 w(n+1/2).L(n-1/2) = 1/2 w.(L - T dt) is the rotational analogue of the translational
-    1/2 m v(n+1/2).v(n-1/2), in any frame (1/2 w.L = 1/2 sum I_k w_k^2 in the principal frame)."""
-    if omega is None:
-        from yade import O as omega
-    dt = omega.dt
-    corr = 0.0
-    for i in ids:
-        s = omega.bodies[i].state
-        w, t = s.angVel, omega.forces.t(i)
-        L = s.angMom if omega.bodies[i].aspherical else type(w)(*(s.inertia[k] * w[k] for k in range(3)))
-        corr += 0.5 * w.dot(L - t * dt)
-        free = _free_mask(s.blockedDOFs, True)
-        for k in range(3):
-            if s.inertia[k] > 0:
-                corr -= 0.5 * s.inertia[k] * w[k] * (w[k] - free[k] * t[k] * dt / s.inertia[k])
-    return corr
+        return StateArrays.kineticOnStep()
+    return kinetic_on_step_python(omega)
 
 
 def kinetic_on_step_python(omega=None):
@@ -116,15 +92,18 @@ def kinetic_on_step_python(omega=None):
         f, t = omega.forces.f(b.id), omega.forces.t(b.id)
         m, inertia = s.mass, s.inertia
         free, free_rot = _free_mask(blocked, False), _free_mask(blocked, True)
+        free_aspherical = b.aspherical and not any(a in blocked for a in "XYZ")
         for i in range(3):
             v = s.vel[i]
             total += 0.5 * m * v * (v - free[i] * f[i] * dt / m)
             w = s.angVel[i]
-            if inertia[i] > 0:
+            if inertia[i] > 0 and not free_aspherical:
                 total += 0.5 * inertia[i] * w * (w - free_rot[i] * t[i] * dt / inertia[i])
+        if free_aspherical:
+            total += 0.5 * s.angVel.dot(s.angMom - t * dt)
     return total
 
 
-def total_on_step(omega=None, aspherical=()):
+def total_on_step(omega=None):
     """:func:`total` (the name the scenarios' balances were written with)."""
-    return total(omega, aspherical)
+    return total(omega)

@@ -23,9 +23,12 @@ BULK_LABEL = "bulkResponse"
 
 
 def geometry_functors():
-    """The Ig2 list of every scene: ScGeom for sphere-sphere, -wall, -box and -facet contacts."""
-    from yade.wrapper import Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom
-    return [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom()]
+    """The Ig2 list of every scene: ScGeom for sphere-sphere, -wall, -box, -facet and -FlatAnnulus
+    contacts (cpp/FlatAnnulus.hpp: the punch faces of a multi-level part)."""
+    from yade.wrapper import (Ig2_Box_Sphere_ScGeom, Ig2_Facet_Sphere_ScGeom, Ig2_FlatAnnulus_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom,
+                              Ig2_Wall_Sphere_ScGeom)
+    return [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom(),
+            Ig2_FlatAnnulus_Sphere_ScGeom()]
 
 
 def hertz_mindlin_functors():
@@ -68,8 +71,9 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     (cpp/StabilityCheck.hpp) placed between the interaction loop and the fault check, which raises
     what it finds. ``contact_loop``: 'generic' (YADE's InteractionLoop for every contact) or 'own'
     (SphereContactLoop for the contacts between particles, InteractionLoop for the rest)."""
-    from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, ElastoPlasticAdhesiveFaultCheck,
-                              ForceResetter, InsertionSortCollider, InteractionLoop, NewtonIntegrator)
+    from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_FlatAnnulus_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb,
+                              ElastoPlasticAdhesiveFaultCheck, ForceResetter, InsertionSortCollider, InteractionLoop,
+                              NewtonIntegrator)
     if not damping >= 0:
         raise ValueError(f"damping={damping} must be >= 0")
     if contact_loop not in CONTACT_LOOPS:
@@ -83,7 +87,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else dict(minBodiesPerThread=min_bodies_per_thread))),
         ForceResetter(),
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
-        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb()],
+        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb(), Bo1_FlatAnnulus_Aabb()],
                               **({} if integrator else dict(verletDist=0))),
         # with 2 threads at compaction density 1.4-2.4x (median 2.15) instead of 1.0-1.2x; one-thread runs untouched
         # (cpp/InteractionOrder.hpp)

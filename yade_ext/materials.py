@@ -38,15 +38,25 @@ def _make(props, adhesion, friction, label, work_of_adhesion, mu, c2, friction_m
 
     if friction_model not in FRICTION_MODELS:
         raise ValueError(f"frictionModel={friction_model!r} (friction_model) must be one of {FRICTION_MODELS}")
+    # overrides: the preset's properties (density, young, poisson, yieldStress), or any other attribute
+    # of the material (e.g. highDensity, psiB), set on it; anything else is refused by name
     p = dict(props)
-    p.update(overrides)
+    p.update({k: v for k, v in overrides.items() if k in props})
     w = (work_of_adhesion if work_of_adhesion is not None else THESIS_WORK_OF_ADHESION) if adhesion else 0.0
     m = (mu if mu is not None else THESIS_FRICTION) if friction else 0.0
     if m < 0:
         raise ValueError(f"friction coefficient mu={m} must be >= 0")
-    return ElastoPlasticAdhesiveMat(
+    mat = ElastoPlasticAdhesiveMat(
         density=p["density"], young=p["young"], poisson=p["poisson"], yieldStress=p["yieldStress"],
         workOfAdhesion=w, frictionAngle=math.atan(m), c2=c2, frictionModel=friction_model, label=label)
+    for k, v in overrides.items():
+        if k in props:
+            continue
+        if not hasattr(mat, k):
+            raise ValueError(f"material {label!r}: {k}={v!r} is not a property of the preset ({', '.join(props)}) "
+                             "nor an attribute of ElastoPlasticAdhesiveMat")
+        setattr(mat, k, v)
+    return mat
 
 
 def aluminium(adhesion=True, friction=True, label="aluminium", work_of_adhesion=None, mu=None, c2=THESIS_C2, friction_model="spring",

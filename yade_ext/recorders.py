@@ -41,14 +41,13 @@ class ParticleSeries:
 class EnergySeries:
     """Energies sampled from Python (call ``sample()`` between runs of steps)."""
 
-    def __init__(self, aspherical=()):
+    def __init__(self):
         self.rows = []
-        self.aspherical = list(aspherical)  # clump particles: energy.kinetic_on_step
 
     def sample(self):
         from yade import O
         from . import energy
-        e = energy.energies(aspherical=self.aspherical)
+        e = energy.energies()
         e["t"] = O.time
         self.rows.append(e)
         return e

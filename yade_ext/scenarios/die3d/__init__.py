@@ -25,6 +25,12 @@ Scene (axis z, lower punch face at z = 0):
   lower punch in the ejection). The fill places no particle in it; the cross-section A is the die's
   minus the core's; the summary has the ejection friction of each wall and radial rings from the
   core to the die wall.
+- Multi-level parts (``levelRadii``, ``levelHeights``, ``levelMotions``; :mod:`~yade_ext.scenarios.die3d.levels`):
+  concentric regions of the cross-section, each over a lower punch of its own filled at its own
+  height (the regions at 0 on the base Box, the raised ones on flat ring or disc faces,
+  cpp/FlatAnnulus.hpp, with step walls of facets down from them), fixed or moved while loading (``rule``: the powder-metallurgy rule, fill
+  height ratio = compacted height ratio; ``speed=V``; ``to=Z``); the relative density is over the
+  sum of the columns, and the summary reports each level's density and the shear at the step.
 - Particles: ``nParticles`` spheres of radius ``radius`` (a fraction ``smallFraction`` smaller,
   uniform in [smallRadiusMin R, R); a fraction ``steelFraction`` steel; ``seed``), aluminium,
   ``friction`` (μ = 0.1) and ``adhesion`` (w = 0.5 J/m²) between particles. With
@@ -110,7 +116,8 @@ particles: shapes, lattice placement, building them from member spheres),
 springback, unloading stiffness, ejection force, inertia number, radial rings of a bushing),
 ``output`` (summary, ParaView files), ``run`` (run, checkpoint, resume), ``tooling`` (the core rod and
 the checks of the tooling's geometry), ``precompaction`` (the press phase before the strokes),
-``wall_friction`` (the density-dependent die-wall friction). The names below are the public API.
+``wall_friction`` (the density-dependent die-wall friction), ``levels`` (a multi-level part's regions:
+parameters and geometry, pure numpy) and ``level_punches`` (their punches in the scene). The names below are the public API.
 """
 from .analysis import at_density, loading_curve, unloading_crossing  # noqa: F401
 from .fill import (FILL_CODE, FILL_KEYS, fill, fill_cache_path, fill_from_positions, fill_key,  # noqa: F401

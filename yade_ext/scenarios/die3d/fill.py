@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from ... import builders, codehash, dies, engines, materials, output, packing3d, runner, timestep
-from . import clumpfill
+from . import clumpfill, level_punches, levels
 from .geometry import LOWER_MASK, PARTICLE_MASK, add_die, die_geometry
 from .parameters import DEFAULTS, check
 from .tooling import check_tooling
@@ -22,6 +22,7 @@ from .tooling import check_tooling
 #: tangential fix (issue 12) were served until the number was bumped; the table rows keep the fills
 #: they ran on as reference_data.
 FILL_CODE = ("yade_ext/scenarios/die3d/fill.py", "yade_ext/scenarios/die3d/geometry.py", "yade_ext/scenarios/die3d/tooling.py",
+             "yade_ext/scenarios/die3d/levels.py", "yade_ext/scenarios/die3d/level_punches.py",
              "yade_ext/scenarios/die3d/clumpfill.py", "yade_ext/clumps.py", "yade_ext/materials.py",
              "yade_ext/packing3d.py", "yade_ext/dies.py", "yade_ext/engines.py", "yade_ext/runner.py", "yade_ext/builders.py",
              "yade_ext/timestep.py", "cpp/*.hpp", "cpp/*.cpp", "tools/yade-config.sh", "tools/yade-patches/*.patch")
@@ -69,7 +70,7 @@ FILL_KEYS = ("die", "dieStl", "dieMesh", "dieRadius", "dieSegments", "gearTeeth"
              "radius", "smallFraction", "smallRadiusMin", "steelFraction", "powder", "particleShape", "clumpMembers",
              "clumpTemplates", "seed", "friction", "wallFriction", "fillGap",
              "fillGravity", "fillDamping", "fillTolerance", "fillQuenchChunks", "fillTimestepFactor", "fillMaxSteps",
-             "coreRadius", "coreSegments", "coreStl")
+             "coreRadius", "coreSegments", "coreStl", "levelRadii", "levelHeights")
 
 
 def fill_key(p, root=None):
@@ -151,6 +152,8 @@ def fill(p, progress=None):
     profile, area, tris, stl = die_geometry(p)
     core = check_tooling(p, profile)  # the die's size and the core rod, before a fill (even a cached one) is used
     core_profile = None if core is None else core[0]
+    levels.check_in_die(p, profile)
+    regions = level_punches.regions(p, profile, core_profile)  # a multi-level part's lower punches (levels)
     if p.fillCache and f.is_file():
         with np.load(f) as z:
             return dict(centres=z["centres"], radii=z["radii"], kinds=[str(k) for k in z["kinds"]], top=float(z["top"]),
@@ -166,7 +169,9 @@ def fill(p, progress=None):
             raise ValueError("particleShape='clump' with a core rod (coreRadius/coreStl) is not supported yet")
         centres, radii, clump_of, kinds, top = clumpfill.place(p, radii, kinds, profile)
     else:
-        centres, top = packing3d.loose_lattice(radii, profile, 0.0, p.fillGap, p.seed, holes=() if core is None else (core_profile,))
+        # above the highest lower punch face: the powder falls into the lower levels
+        z_floor = 0.0 if regions is None else max(reg["z0"] for reg in regions)
+        centres, top = packing3d.loose_lattice(radii, profile, z_floor, p.fillGap, p.seed, holes=() if core is None else (core_profile,))
     O.reset()
     mats = _particle_materials(p, elastic=True)
     wall = materials.loading_steel(label="die_fill", friction=p.wallFriction > 0, mu=p.wallFriction)
@@ -179,6 +184,8 @@ def fill(p, progress=None):
     floor = utils.box((0, 0, -R), (ext, ext, R), material=wall, fixed=True)
     floor.groupMask = LOWER_MASK
     O.bodies.append(floor)
+    if regions is not None:
+        level_punches.add(p, regions, ext, wall)
     ids = members = _add_particles(centres, radii, kinds, mats, clump_of)
     if clump_of is not None:
         ids, members, _ = ids

@@ -90,7 +90,8 @@ def summarise(p, h, c, info):
     summary = dict(
         mode=p.mode, die=("stl:" + str(p.dieStl)) if p.dieStl else p.die, die_stl=fr["stl_path"], die_area_m2=A,
         n_particles=len(h.get("bodies", h["ids"])), powder_mass_kg=h["powder_mass"], solid_volume_m3=h["solid_volume"],
-        fill_relative_density=h["solid_volume"] / (A * h["fill_top"]), fill_height_m=h["fill_top"], fill_steps=fr["steps"],
+        fill_relative_density=h["solid_volume"] / (A * h["fill_top"] if not h.get("levels") else
+                                                   sum(r["area"] * (h["fill_top"] - r["z0"]) for r in h["levels"])), fill_height_m=h["fill_top"], fill_steps=fr["steps"],
         fill_wall_clock_s=fr["wall_clock_s"], fill_cached=fr["cached"], fill_key=fr["key"],
         final_relative_density=float(final["density"]), max_relative_density=float(D.max()),
         target_reached=info["reached"],
@@ -105,7 +106,7 @@ def summarise(p, h, c, info):
         final_slice_relative_density=final_slices.tolist(), final_ring_relative_density=ring_density.tolist(),
         ring_edges_m=ring_edges.tolist(),
         energy_balance_rel_error=float(err.max()), energy_balance_end_rel_error=float(err[-1]),
-        energy_balance_at_rest_rel_error=(float(max(err[i] for i in rest_ends)) if rest_ends else None), energies_final_J=energy.energies(aspherical=c.aspherical), punch_work_J=h["work"].work,
+        energy_balance_at_rest_rel_error=(float(max(err[i] for i in rest_ends)) if rest_ends else None), energies_final_J=energy.energies(), punch_work_J=h["work"].work,
         energy_input_J=c.e_in, energy_removed_J=c.e_removed,
         hammer_mass_kg=h["hammer_mass"], steps=info["steps"], dt_s=O.dt, wall_clock_s=info["wall"],
         wall_clock_total_s=info["wall_total"], steps_per_second=info["steps"] / info["wall"] if info["wall"] > 0 else None,
@@ -135,9 +136,12 @@ def _recorded(h, s):
     rec = dict(rec_t=s["t"], rec_upper_force=s["fz"][:, 0], rec_lower_force=-s["fz"][:, 1], rec_upper_z=s["z"][:, 2],
                rec_upper_v=s["vz"][:, 2], rec_lower_z=s["z"][:, 3], rec_lower_v=s["vz"][:, 3],
                rec_gap=(s["z"][:, 0] - half) - (s["z"][:, 1] + half), rec_die_force=-s["fz"][:, -n_fac:].sum(axis=1))
-    if h.get("core_facets"):  # recorded just before the die's facets (scene.build)
-        n_core = len(h["core_facets"])
+    n_core = len(h.get("core_facets", []))
+    if n_core:  # recorded just before the die's facets (scene.build)
         rec["rec_core_force"] = -s["fz"][:, -n_fac - n_core:-n_fac].sum(axis=1)
+    n_lev = len(h.get("level_facets", []))
+    if n_lev:  # a multi-level part's raised lower punches, just before the core's
+        rec["rec_levels_force"] = -s["fz"][:, -n_fac - n_core - n_lev:-n_fac - n_core].sum(axis=1)
     col = 4
     if h["hammer"]:
         rec.update(rec_hammer_z=s["z"][:, col], rec_hammer_v=s["vz"][:, col])
@@ -181,10 +185,12 @@ def _press_curve(p, h, c, info, rec, unfinished):
         out["ejection_force_reason"] = unfinished["ejection"]
     else:
         t0, t_full = c.vars["t_eject"], c.vars.get("t_full_speed", c.vars["t_eject"])
-        ej = [r["lower_force"] for r in c.rows if r["phase"] == "ejection"]
-        out["ejection_force_N"] = analysis.ejection_force(np.concatenate([rec["rec_lower_force"][t >= t0], ej]))
+        # every lower punch pushes: the base and a multi-level part's raised ones
+        lower = rec["rec_lower_force"] + rec.get("rec_levels_force", 0.0)
+        ej = [r["lower_force"] + sum(r.get("level_forces", ())) for r in c.rows if r["phase"] == "ejection"]
+        out["ejection_force_N"] = analysis.ejection_force(np.concatenate([lower[t >= t0], ej]))
         # at the full, constant speed: no inertia of the compact in it (the ramp's acceleration is over)
-        steady = rec["rec_lower_force"][t >= t_full]
+        steady = lower[t >= t_full]
         out["ejection_sliding_force_N"] = float(np.mean(steady)) if len(steady) else None
         # the friction of each wall against the compact pushed up (the wall's force on it points down)
         walls = [("die_wall", rec["rec_die_force"])] + ([("core_rod", rec["rec_core_force"])] if "rec_core_force" in rec else [])
@@ -203,6 +209,11 @@ def _tooling_summary(p, h, c):
         out.update(core_area_m2=dies.polygon_area(h["core_profile"]), die_outer_area_m2=h["fill"]["area"])
     if "precompact_density" in c.vars:
         out["precompact_relative_density"] = c.vars["precompact_density"]
+    if h.get("levels"):  # a multi-level part: each level at the end of loading and unloaded (level_punches)
+        out.update(level_radii_m=[r["r_out"] for r in h["levels"][:-1]], level_fill_heights_m=[r["z0"] for r in h["levels"]],
+                   level_areas_m2=[r["area"] for r in h["levels"]], level_motions=[list(r["motion"]) for r in h["levels"]],
+                   levels_fill=c.vars.get("levels_fill"), levels_loaded=c.vars.get("levels_loaded"),
+                   levels_unloaded=c.vars.get("levels_unloaded"))
     if h.get("wall_friction") is not None:
         law = h["wall_friction"]
         out.update(wall_friction_final_mu=law["mu"], wall_friction_min_mu=law.get("mu_min", law["mu"]))

@@ -23,6 +23,9 @@ DEFAULTS = params.Defaults(
     coreSegments=24,           # faces of the cylindrical core rod
     coreStl="",                # path of a prismatic STL core rod (axis z, metres; its profile inside the die); overrides coreRadius
     coreMotion="fixed",        # 'fixed' (held by the press) or 'withLower' (moves with the lower punch: ejection)
+    levelRadii="",             # multi-level part (die3d.levels): boundaries between concentric regions of the cross-section [R], e.g. '7.5'; '' = one lower punch
+    levelHeights="",           # each region's lower punch face at the fill [R], inner to outer, the lowest 0 (the base punch), e.g. '0,6'
+    levelMotions="",           # each region's punch while loading: 'fixed', 'rule' (fill height ratio = compacted height ratio), 'speed=V' (m/s, <= 0), 'to=Z' (R); '' = all fixed
     nParticles=3000,           # spheres in the die
     radius=50e-6,              # R [m]
     smallFraction=0.0,         # fraction of smaller particles (radius uniform in [smallRadiusMin R, R))
@@ -103,6 +106,9 @@ PARAMETER_RANGES = dict(
     coreSegments=params.at_least(3),
     coreStl=params.Validated(lambda v, p: _stl_path(v), "'' or the path of an existing STL file"),
     coreMotion=params.Validated(lambda v, p: _core_motion(v, p), "'fixed' or 'withLower' (not with doubleActing=True)"),
+    levelRadii=params.Validated(lambda v, p: _string(v), "'' or comma-separated radii [R]"),
+    levelHeights=params.Validated(lambda v, p: _string(v), "'' or comma-separated heights [R]"),
+    levelMotions=params.Validated(lambda v, p: _string(v), "'' or comma-separated motions ('fixed', 'rule', 'speed=V', 'to=Z')"),
     nParticles=params.at_least(1),
     radius=params.positive(),
     smallFraction=params.fraction(),
@@ -183,6 +189,11 @@ def _stl_path(v):
         raise ValueError("no such file")
 
 
+def _string(v):
+    if not isinstance(v, str):
+        raise ValueError("not a string")
+
+
 def _templates_file(v):
     if not isinstance(v, str):
         raise ValueError("not a string")
@@ -225,10 +236,13 @@ def state_interval(p):
 def check(p):
     """ValueError naming the first parameter of ``p`` outside PARAMETER_RANGES, or a core rod that does
     not fit in a cylinder or square die (:func:`~yade_ext.scenarios.die3d.tooling.check_core_radius`;
-    an STL die or core is checked when it is read, before the fill) (nothing is built)."""
+    an STL die or core is checked when it is read, before the fill), or levels that do not make
+    concentric regions of the die (:func:`~yade_ext.scenarios.die3d.levels.parse`) (nothing is built)."""
     params.check_ranges(p, PARAMETER_RANGES)
+    from .levels import parse
     from .tooling import check_core_radius
     check_core_radius(p)
+    parse(p)
     return p
 
 

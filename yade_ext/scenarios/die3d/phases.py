@@ -3,6 +3,7 @@ place by index): loading or impact strokes with their rests, unloading, ejection
 start, its end test and its finish. Whether each phase finished (its end test met before its time
 limit) is kept in ``c.vars['phases']``: a quantity of a phase that did not finish is not reported
 (:mod:`~yade_ext.scenarios.die3d.output`)."""
+from . import level_punches
 from .sampling import shift_element
 from .tooling import follow_lower
 
@@ -122,12 +123,22 @@ def _phases(p, c):
         else:
             done = lambda c: c.density() >= p.targetDensity  # noqa: E731
 
+        def load(c):  # a multi-level part: each level as filled; its lower punches start their motions
+            zu, zl = c.gap()
+            if h.get("levels"):
+                c.vars["levels_fill"] = level_punches.state_of_levels(c)
+            level_punches.start_loading(p, h.get("levels"), zu - zl)
+
         def loaded(c, ok):
             c.vars["reached"] = ok
+            if h.get("levels"):
+                level_punches.hold(h["levels"])
+                c.vars["levels_loaded"] = level_punches.state_of_levels(c)
             snapshot("loaded")
         phases.append(_Phase("loading", done, lambda c: p.maxTime,
                              lambda c: (f"relative density {c.density():.4f} / {p.targetDensity}", c.density(), p.targetDensity),
-                             finish=loaded))
+                             start=load, finish=loaded,
+                             during=lambda c: level_punches.during_loading(p, h.get("levels"), c.gap()[1], c.chunk * O.dt)))
     else:
         if p.precompactDensity > 0:  # the industrial cycle: a press stroke to a density first
             from .precompaction import precompaction_phase
@@ -177,6 +188,8 @@ def _phases(p, c):
 
         def unloaded(c, ok):
             O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+            if h.get("levels"):
+                c.vars["levels_unloaded"] = level_punches.state_of_levels(c)
         phases.append(_Phase("unloading", lambda c: c.forces()[0] <= 0.0, lambda c: p.maxTime,
                              lambda c: (f"upper punch force {c.forces()[0]:.3e} N", None, None), start=unload, finish=unloaded))
     if p.eject:
@@ -201,12 +214,14 @@ def _phases(p, c):
             f = 1.0 if not p.ejectRampTime > 0 else min(1.0, t / p.ejectRampTime)
             O.bodies[h["lower"]["id"]].state.vel = (0, 0, f * p.ejectSpeed)
             follow_lower(c)  # a core rod moving with the lower punch (coreMotion='withLower')
+            level_punches.follow(h.get("levels"), f * p.ejectSpeed)  # a multi-level part's lower punches
             if f >= 1.0 and "t_full_speed" not in c.vars:
                 c.vars["t_full_speed"] = O.time
 
         def ejected(c, ok):
             O.bodies[h["lower"]["id"]].state.vel = (0, 0, 0)
             follow_lower(c)
+            level_punches.follow(h.get("levels"), 0.0)
         phases.append(_Phase("ejection", lambda c: c.gap()[1] >= c.vars["eject_target"], lambda c: p.maxTime,
                              lambda c: (f"lower punch {(c.gap()[1] - c.vars['z_start']) / R:.2f} / {p.ejectDistance} R",
                                         c.gap()[1], c.vars["eject_target"]), start=eject, finish=ejected, during=ramp))

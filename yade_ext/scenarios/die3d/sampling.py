@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from ... import energy, packing3d, recorders, runner
-from . import clumpfill, wall_friction
+from . import clumpfill, level_punches, wall_friction
 from .parameters import state_interval
 from .tooling import core_force
 
@@ -58,12 +58,9 @@ class Compaction:
     def __init__(self, p, h, state=None):
         from yade import O
         self.p, self.h = p, h
-        # clump particles rotate with anisotropic inertia: their rotational kinetic energy is
-        # corrected (yade_ext.energy.aspherical_correction); spheres need none
-        self.aspherical = h["bodies"] if h.get("volume_weights") is not None else []
-        self.energy = recorders.EnergySeries(self.aspherical)
+        self.energy = recorders.EnergySeries()
         self.member_clump = None  # body id -> clump index (clump particles: distinct neighbours)
-        if self.aspherical:
+        if h.get("volume_weights") is not None:
             self.member_clump = np.full(max(h["ids"]) + 1, -1)
             self.member_clump[h["ids"]] = h["fill"]["clump_of"]
         self.progress = Progress(p.progressInterval, p.quiet)
@@ -80,7 +77,7 @@ class Compaction:
             return
         self.rows = []
         # the energy before anything moves: the hammers' kinetic energy is booked as input (e_in)
-        self.e0 = energy.total_on_step(aspherical=self.aspherical) - h["e_stroke"]
+        self.e0 = energy.total_on_step() - h["e_stroke"]
         self.e_in = h["e_stroke"]  # the first stroke's hammer energy; later strokes add theirs
         self.e_removed = 0.0
         self.phase, self.stroke = "start", 0
@@ -123,8 +120,11 @@ class Compaction:
         return zu, zl
 
     def density(self, gap=None):
-        """Relative density: solid volume / (cross-section x gap between the punch faces)."""
+        """Relative density: solid volume / (cross-section x gap between the punch faces); a
+        multi-level part: / the sum of each region's area x its height (level_punches)."""
         zu, zl = self.gap() if gap is None else gap
+        if self.h.get("levels"):
+            return self.h["solid_volume"] / level_punches.compact_volume(self.h["levels"], zu, zl)
         return self.h["solid_volume"] / (self.h["area"] * (zu - zl))
 
     def forces(self):
@@ -174,6 +174,9 @@ class Compaction:
                                  dict(clump_neighbours=2.0 * clumpfill.neighbour_pairs(self.member_clump) / len(h["bodies"])))))
         if h.get("core_facets"):
             self.rows[-1]["core_force"] = core_force(h)
+        if h.get("levels"):  # the raised lower punches: their forces and faces
+            self.rows[-1].update(level_forces=level_punches.forces(h["levels"]),
+                                 level_z=[level_punches.face_z(r, zl) for r in h["levels"]])
 
     def element_overlap(self):
         """The largest overlap [m] of a contact between two loading elements (punch, assists, hammers)."""

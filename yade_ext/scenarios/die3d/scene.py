@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from ... import builders, engines, materials, recorders, runner, timestep
-from . import clumpfill
+from . import clumpfill, level_punches
 from .fill import _add_particles, _particle_materials, fill
 from .geometry import FIRST_ELEMENT_BIT, LOWER_MASK, UPPER_MASK, add_die
 from .parameters import check
@@ -44,6 +44,11 @@ def build(p, fill_result=None, progress=None):
     core_facets = [] if core is None else add_die(core[0], -2 * R, die_top, wall)
     ext = float(np.abs(profile).max()) + 2 * R
     half = (ext, ext, R)
+    # a multi-level part: the raised regions' lower punches (levels); the base punch below is the Box
+    regions = level_punches.regions(p, profile, None if core is None else core[0])
+    if regions is not None:
+        level_punches.add(p, regions, ext, wall)
+    level_facets = level_punches.punch_ids(regions)
     impact = p.mode == "impact"
     M = builders.mass_from_compaction_energy(p.compactionEnergy, powder_mass, p.impactVelocity) if impact else None
     curved = p.contactRadiusRatio * R
@@ -86,9 +91,9 @@ def build(p, fill_result=None, progress=None):
     if lower_hammer:
         record.append(lower_hammer["id"])
     record += [e["id"] for e in stack]
-    record += core_facets + facets  # the die's facets last (output._recorded)
+    record += level_facets + core_facets + facets  # the die's facets last (output._recorded)
     series = recorders.ParticleSeries(record, p.sampleInterval)
-    work = punch_work([upper, lower], core_facets)
+    work = punch_work([upper, lower], level_facets + core_facets)
     wall_law = setup_wall_friction(p, wall, powder_mass / (area * top))
     from yade.wrapper import StabilityCheck
     # the time step against the contacts that exist, every 100 steps (the start-of-run check below
@@ -105,7 +110,7 @@ def build(p, fill_result=None, progress=None):
     runner.run_steps(1)
     O.dt = dt
     if wall_law is not None:  # the fill's contacts with the walls take the law's mu at once
-        apply_mu(wall_law["mu"], facets + core_facets + [upper["flat"], lower["flat"]])
+        apply_mu(wall_law["mu"], facets + core_facets + level_facets + [upper["flat"], lower["flat"]])
     e_hammers = 0.0
     if hammer:
         e_hammers += 0.5 * M * p.impactVelocity ** 2
@@ -117,7 +122,7 @@ def build(p, fill_result=None, progress=None):
                 lower_hammer=lower_hammer, stack=stack, series=series, record=record, work=work, profile=profile, area=area,
                 solid_volume=solid_volume, powder_mass=powder_mass, fill=fr, fill_top=top, hammer_mass=M, die_top=die_top,
                 half=half, e_stroke=e_hammers, core_facets=core_facets, core_profile=None if core is None else core[0],
-                wall_friction=wall_law)
+                wall_friction=wall_law, levels=regions, level_facets=level_facets)
 
 
 def punch_work(elements, facets=()):

@@ -65,7 +65,8 @@ def setup_wall_friction(p, wall_material, density_kg_m3):
 def wall_bodies(h):
     """The bodies whose contacts with particles are die-wall contacts: the die's and the core's
     facets and the punches' flat faces."""
-    return list(h["facets"]) + list(h.get("core_facets", [])) + [h["upper"]["flat"], h["lower"]["flat"]]
+    return (list(h["facets"]) + list(h.get("core_facets", [])) + list(h.get("level_facets", []))
+            + [h["upper"]["flat"], h["lower"]["flat"]])
 
 
 def apply_mu(mu, bodies, material=None):
