@@ -64,9 +64,11 @@ def print_table(out):
         print(f"{name:32s} {f(row['impact']):>12s} {f(row['press']):>12s} {f(row['ratio']):>12s}")
     e = out["equal_energy"]
     f = lambda v: "-" if v is None else f"{v:.4f}"  # noqa: E731
-    print(f"at {e['specific_energy_J_per_g']:.3g} J/g: impact peak density {e['impact_max_density']:.4f}, press density "
-          f"{f(e['press_density_at_energy'])}; press work to the impact's peak density "
-          f"{f(e['press_work_to_impact_max_density_J_per_g'])} J/g")
+    print(f"at {e['specific_energy_J_per_g']:.3g} J/g: impact density {e['impact_max_density']:.4f} peak, "
+          f"{e['impact_final_density']:.4f} unloaded; press {f(e['press_density_at_energy'])} loaded, "
+          f"{f(e['press_final_density_at_energy'])} unloaded")
+    print(f"press work to the impact's peak density {f(e['press_work_to_impact_max_density_J_per_g'])} J/g, "
+          f"to its final density {f(e['press_work_at_impact_final_density_J_per_g'])} J/g")
 
 
 p = params.read_params(DEFAULTS)

@@ -129,7 +129,8 @@ def summary(**kw):
              max_upper_punch_pressure_Pa=300e6, ejection_force_N=0.2, ejection_sliding_force_N=0.05,
              ejection_die_wall_sliding_force_N=0.04, springback=0.02, mode="impact", stroke_relative_densities=[0.77], axial_density_std_over_mean=0.03,
              final_ring_relative_density=[0.7, 0.8, 0.75], energy_balance_rel_error=1e-3, die_area_m2=math.pi * 25 * 2.5e-9,
-             solid_volume_m3=300 * 4 / 3 * math.pi * 1.25e-13, parameters=dict(wallFriction=0.1, wallFrictionLaw="constant"))
+             solid_volume_m3=300 * 4 / 3 * math.pi * 1.25e-13, powder_mass_kg=4e-7,
+             energies_final_J=dict(plasticDissipation=1.2e-3, frictionDissipation=0.8e-3), parameters=dict(wallFriction=0.1, wallFrictionLaw="constant"))
     s.update(kw)
     return s
 
@@ -144,6 +145,7 @@ def test_comparison_table_ratios():
     assert t["final_relative_density"]["ratio"] == pytest.approx(1.0)
     assert t["ejection_sliding_force_N"]["ratio"] is None
     assert t["max_upper_punch_pressure_MPa"]["impact"] == pytest.approx(300.0)
+    assert t["plastic_dissipation_J_per_g"]["impact"] == pytest.approx(3.0)  # 1.2 mJ / 0.4 mg
     rings = np.array([0.7, 0.8, 0.75])
     assert t["radial_density_std_over_mean"]["impact"] == pytest.approx(np.std(rings) / np.mean(rings))
 
@@ -165,6 +167,17 @@ def test_residual_radial_stress_is_the_sliding_friction_over_mu_and_wall_area():
     sigma = ed.residual_radial_stress(s)
     assert sigma * 0.1 * 2 * math.pi * math.sqrt(A / math.pi) * H == pytest.approx(0.04)
     assert ed.residual_radial_stress(summary(parameters=dict(wallFriction=0.0, wallFrictionLaw="constant"))) is None
+
+
+def test_linear_at_uses_the_two_nearest_runs():
+    """Three press runs on W = 100 D - 58 but the farthest off the line: the two nearest give the
+    line exactly, inside their bracket and (a short extrapolation) beyond it; one run gives None."""
+    d = [0.60, 0.631, 0.634]
+    w = [9.9, 100 * 0.631 - 58, 100 * 0.634 - 58]
+    assert ed.linear_at(d, w, 0.6325) == pytest.approx(100 * 0.6325 - 58)
+    assert ed.linear_at(d, w, 0.636) == pytest.approx(100 * 0.636 - 58)
+    assert ed.linear_at([0.63], [5.0], 0.64) is None
+    assert ed.linear_at([0.63, 0.63], [5.0, 5.1], 0.64) is None
 
 
 def test_first_guess_corrects_for_springback():

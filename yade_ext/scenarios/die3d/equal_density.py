@@ -92,7 +92,8 @@ def find_target(evaluate, goal, guess, tolerance=DEFAULT_TOLERANCE, max_runs=DEF
         return d - goal
 
     def done(k):
-        return dict(target=history[k][0], final_density=history[k][1], result=results[k], history=list(history))
+        return dict(target=history[k][0], final_density=history[k][1], result=results[k], history=list(history),
+                    results=list(results))
 
     def closer(run_, side):  # the run closest to the goal on its side (below: f < 0, above: f > 0)
         return run_ if side is None or abs(run_[1]) < abs(side[1]) else side
@@ -145,6 +146,18 @@ def unloading_springback(summary):
     return loaded / summary["final_relative_density"] - 1.0
 
 
+def linear_at(xs, ys, x):
+    """y at ``x`` on the line through the two points (xs, ys) closest to ``x`` in xs (an interpolation
+    between press runs that bracket x, else a short extrapolation); None with fewer than two
+    distinct xs."""
+    pts = sorted(zip(xs, ys), key=lambda q: abs(q[0] - x))
+    other = next((q for q in pts[1:] if q[0] != pts[0][0]), None)
+    if other is None:
+        return None
+    (x1, y1), (x2, y2) = pts[0], other
+    return float(y1 + (y2 - y1) * (x - x1) / (x2 - x1))
+
+
 def radial_std_over_mean(summary):
     """Std / mean of the final radial ring densities (rings of equal width, unweighted, as the
     axial slices' std / mean)."""
@@ -181,6 +194,9 @@ QUANTITIES = (
     ("springback_recorder", lambda s: s["springback"]),
     ("axial_density_std_over_mean", lambda s: s["axial_density_std_over_mean"]),
     ("radial_density_std_over_mean", radial_std_over_mean),
+    # where the energy went (the run's end, ejection included): the law's plastic work, Coulomb friction
+    ("plastic_dissipation_J_per_g", lambda s: s["energies_final_J"]["plasticDissipation"] / (s["powder_mass_kg"] * 1e3)),
+    ("friction_dissipation_J_per_g", lambda s: s["energies_final_J"]["frictionDissipation"] / (s["powder_mass_kg"] * 1e3)),
     ("energy_balance_rel_error", lambda s: s["energy_balance_rel_error"]),
 )
 
@@ -219,7 +235,11 @@ def _completed(summary, what):
     return summary
 
 
-def compare(p, tolerance=DEFAULT_TOLERANCE, max_press_runs=DEFAULT_MAX_PRESS_RUNS, run=None, report=print):
+def _print(text):
+    print(text, flush=True)
+
+
+def compare(p, tolerance=DEFAULT_TOLERANCE, max_press_runs=DEFAULT_MAX_PRESS_RUNS, run=None, report=_print):
     """Run the impact compact of ``p`` (mode='impact'), then press compacts of the same fill until
     one has the impact's final density within ``tolerance`` (:func:`find_target`, first guess
     corrected by the impact's springback). Returns dict(table, impact, press, target, press_curve,
@@ -250,8 +270,16 @@ def compare(p, tolerance=DEFAULT_TOLERANCE, max_press_runs=DEFAULT_MAX_PRESS_RUN
     found = find_target(press, goal, first_guess(goal, springback(impact)), tolerance, max_press_runs)
     press_summary, curve = found["result"]
     energy = impact["specific_energy_J_per_g"]
-    # Jonsén's "better density at equal energy": the press's (loaded) density at the impact's energy
+    # Jonsén's "better density at equal energy": the press's loaded density at the impact's energy (its
+    # loading curve) and its final density at that energy and its work at the impact's final density
+    # (the line through the two press runs nearest: D_final and W are both smooth in the target)
+    runs = [(r[0]["final_relative_density"], r[0]["specific_energy_J_per_g"]) for r in found["results"]]
     equal_energy = dict(specific_energy_J_per_g=energy, impact_max_density=impact["max_relative_density"],
+                        impact_final_density=goal,
+                        press_final_density_at_energy=linear_at([w for _, w in runs], [d for d, _ in runs], energy),
+                        press_work_at_impact_final_density_J_per_g=linear_at([d for d, _ in runs], [w for _, w in runs], goal),
+                        press_runs=[dict(target=x, final_density=d, specific_work_J_per_g=w)
+                                    for (x, _), (d, w) in zip(found["history"], runs)],
                         press_density_at_energy=at_work(curve, energy),
                         press_work_to_impact_max_density_J_per_g=(float(np.interp(impact["max_relative_density"], curve["density"],
                                                                                   curve["specific_work_J_per_g"]))
