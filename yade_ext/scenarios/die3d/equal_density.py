@@ -15,8 +15,9 @@ import types
 
 import numpy as np
 
-#: |D_final(press) - D_final(impact)| accepted: a tenth of the density gain of a 5 J/g stroke on
-#: the 300-particle compact, and 2-3 times the final density's scatter between perturbed runs
+#: |D_final(press) - D_final(impact)| accepted: about what the time step alone moves the final density
+#: (0.0016 for the 300-particle impact compact between time-step factors 0.01 and 0.05), 1 % of a 5 J/g
+#: stroke's density gain there (0.48 -> 0.63)
 DEFAULT_TOLERANCE = 0.002
 #: press runs of the target iteration at most (each one a full press, unloading and ejection)
 DEFAULT_MAX_PRESS_RUNS = 4
@@ -243,7 +244,8 @@ def compare(p, tolerance=DEFAULT_TOLERANCE, max_press_runs=DEFAULT_MAX_PRESS_RUN
     """Run the impact compact of ``p`` (mode='impact'), then press compacts of the same fill until
     one has the impact's final density within ``tolerance`` (:func:`find_target`, first guess
     corrected by the impact's springback). Returns dict(table, impact, press, target, press_curve,
-    impact_series, equal_energy). ``run``: die3d.run by default (tests pass another)."""
+    impact_series, equal_energy). ``run``: die3d.run by default (tests pass another); ``report``
+    receives a line after each run."""
     if not tolerance > 0:
         raise ValueError(f"parameter densityTolerance={tolerance!r}: must be > 0")
     if not (isinstance(max_press_runs, int) and max_press_runs >= 1):
