@@ -19,15 +19,7 @@ import sys
 
 from yade_ext import output, params
 from yade_ext.plots import plt, save
-from yade_ext.scenarios import die3d
 from yade_ext.scenarios.die3d import equal_density as ed
-
-DEFAULTS = params.Defaults(die3d.DEFAULTS, mode="impact", eject=True, checkpointInterval=0.0, vtkSnapshots=False,
-                           densityTolerance=ed.DEFAULT_TOLERANCE,  # |D_final(press) - D_final(impact)| accepted
-                           maxPressRuns=ed.DEFAULT_MAX_PRESS_RUNS)  # press runs of the target iteration at most
-DEFAULTS.ranges = dict(die3d.PARAMETER_RANGES, densityTolerance=params.interval(0, 0.05, low_open=True),
-                       maxPressRuns=params.interval(1, 8, integer=True))
-OWN = ("densityTolerance", "maxPressRuns")
 
 
 def figure(path, out, title):
@@ -71,8 +63,8 @@ def print_table(out):
           f"to its final density {f(e['press_work_at_impact_final_density_J_per_g'])} J/g")
 
 
-p = params.read_params(DEFAULTS)
-run_p = ed.impact_parameters(type(p)(**{k: v for k, v in vars(p).items() if k not in OWN}))  # ValueError naming mode
+p = params.read_params(ed.DEFAULTS)
+run_p = ed.impact_parameters(type(p)(**{k: v for k, v in vars(p).items() if k not in ed.OWN_PARAMETERS}))  # ValueError naming mode
 out = ed.compare(run_p, tolerance=p.densityTolerance, max_press_runs=p.maxPressRuns)
 comparison = {k: out[k] for k in ("table", "target", "equal_energy")}
 with output.RunDirectory("impact_vs_press", p.description) as run:

@@ -202,6 +202,28 @@ def test_bad_input_names_the_parameter():
         ed.compare(params(mode="impact"), max_press_runs=0, run=lambda p: pytest.fail("ran"))
 
 
+def test_every_row_of_the_table_passes_the_parameter_check():
+    """scripts/tables/impact_vs_press.table: every row (the 3000-particle ones too, declared, not
+    run) is a valid impact comparison: the die's checks, mode='impact', a positive tolerance."""
+    from pathlib import Path
+    from yade_ext import params as yparams
+    table = Path(__file__).resolve().parent.parent / "scripts" / "tables" / "impact_vs_press.table"
+    rows = yparams.table_rows(table, ed.DEFAULTS)
+    assert {"n300_5J_1stroke", "n300_5J_3strokes", "n3000_5J_1stroke", "n3000_5J_3strokes"} <= set(rows)
+    for name, p in rows.items():
+        yparams.check_ranges(p, ed.DEFAULTS.ranges)
+        q = ed.impact_parameters(types.SimpleNamespace(**{k: v for k, v in vars(p).items() if k not in ed.OWN_PARAMETERS}))
+        die3d.check(ed.press_parameters(q, 0.7))
+        assert 0 < p.densityTolerance <= 0.002, name
+
+
+def test_a_tolerance_outside_its_range_is_refused_by_name():
+    from yade_ext import params as yparams
+    p = types.SimpleNamespace(**dict(ed.DEFAULTS, densityTolerance=0.0))
+    with pytest.raises(ValueError, match="densityTolerance"):
+        yparams.check_ranges(p, ed.DEFAULTS.ranges)
+
+
 # --- end to end -------------------------------------------------------------------------------
 
 @pytest.mark.slow

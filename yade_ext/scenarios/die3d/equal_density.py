@@ -15,6 +15,9 @@ import types
 
 import numpy as np
 
+from ... import params
+from .parameters import DEFAULTS as DIE_DEFAULTS, PARAMETER_RANGES
+
 #: |D_final(press) - D_final(impact)| accepted: about what the time step alone moves the final density
 #: (0.0016 for the 300-particle impact compact between time-step factors 0.01 and 0.05), 1 % of a 5 J/g
 #: stroke's density gain there (0.48 -> 0.63)
@@ -23,6 +26,15 @@ DEFAULT_TOLERANCE = 0.002
 DEFAULT_MAX_PRESS_RUNS = 4
 #: the press's targetDensity stays in this interval (parameters.py: targetDensity in (0, 1))
 TARGET_BOUNDS = (0.3, 0.97)
+
+
+#: scripts/impact_vs_press.py's parameters: the die's, an impact unloaded and ejected, and the iteration's
+DEFAULTS = params.Defaults(DIE_DEFAULTS, mode="impact", eject=True, checkpointInterval=0.0, vtkSnapshots=False,
+                           densityTolerance=DEFAULT_TOLERANCE, maxPressRuns=DEFAULT_MAX_PRESS_RUNS)
+DEFAULTS.ranges = dict(PARAMETER_RANGES, densityTolerance=params.interval(0, 0.05, low_open=True),
+                       maxPressRuns=params.interval(1, 8, integer=True))
+#: the parameters of the comparison itself, not of the die's runs
+OWN_PARAMETERS = ("densityTolerance", "maxPressRuns")
 
 
 class TargetOutOfReach(RuntimeError):
