@@ -306,8 +306,9 @@ void SphereContactLoop::action()
                                 return epa::inverseTangentialMass(*bodies[particleIds[a]], r.contactPoint, scene)
                                         + epa::inverseTangentialMass(*bodies[particleIds[b]], r.contactPoint, scene);
 			};
-			const epa::StepStatus status = epa::advanceContact(
-			        r.k, r.v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, dt, slidingStopFraction, keepSeparated, track, inverseMass);
+			const epa::PairConstants<Real> kc     = pairConstants(r);
+			const epa::StepStatus          status = epa::advanceContact(
+			        kc, r.v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, dt, slidingStopFraction, keepSeparated, track, inverseMass);
 			if (status == epa::StepStatus::NonFiniteForce) {
 				std::ostringstream o;
 				o << "ElastoPlasticAdhesive: non-finite normal force between bodies " << particleIds[a] << " and " << particleIds[b] << " (h=" << h

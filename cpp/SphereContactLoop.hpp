@@ -57,7 +57,11 @@ public:
 	};
 	//! The record of a pair: the law's constants and variables, the geometry of the last step.
 	struct Record {
-		epa::PairConstants<Real> k;
+		// the pair's constants: its effective radius and, shared by every pair of the same two
+		// materials, the rest (materialConstants; see pairConstants): 16 bytes instead of 96 in the
+		// stream of records the step walks
+		Real                     R0        = 0;  // R0 (2.1) [m]
+		int                      materials = -1; // index in materialConstants
 		Variables                v;
 		Vector3r                 normal { Vector3r::Zero() };
 		Vector3r                 contactPoint { Vector3r::Zero() };
@@ -83,6 +87,14 @@ public:
 	// read access for StabilityCheck, StateArrays (between steps or in a serial engine)
 	const std::vector<Pair>&      pairs() const { return pairList; }
 	const std::vector<Record>&    records() const { return pairRecords; }
+	//! The pair constants of a record: its material pair's with its R0, derived as the Ip2's (bit for bit).
+	epa::PairConstants<Real> pairConstants(const Record& r) const
+	{
+		epa::PairConstants<Real> k = materialConstants[r.materials];
+		k.R0                       = r.R0;
+		epa::derive(k);
+		return k;
+	}
 	Body::id_t                    bodyId(int local) const { return particleIds[local]; }
 	Real                          particleRadius(int local) const { return radius[local]; }
 	//! The SphereContactLoop of the scene's engines that has set up its particles, or nullptr.
@@ -125,6 +137,8 @@ private:
 	std::vector<Vector3r>     pos, vel, angVel;
 	std::vector<Pair>         pairList;
 	std::vector<Record>       pairRecords;
+	//! the distinct pair constants but R0 of the contacts made so far (a few: one per pair of materials)
+	std::vector<epa::PairConstants<Real>> materialConstants;
 	std::vector<boost::weak_ptr<Body>> particleRefs;
 	std::unordered_map<long long, Parked> parked;
 	// per-thread force and torque buffers

@@ -202,7 +202,20 @@ void SphereContactLoop::setConstants(size_t k)
 	const auto* phys = static_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 	p.valid          = phys->valid;
 	p.frictionModel  = phys->frictionModel;
-	if (p.valid) pairRecords[k].k = phys->constants();
+	if (!p.valid) return;
+	// the constants but R0 are those of the pair's materials: shared, found by value
+	const epa::PairConstants<Real>& c = phys->constants();
+	Record&                         r = pairRecords[k];
+	r.R0                              = c.R0;
+	for (size_t i = 0; i < materialConstants.size(); ++i) {
+		const auto& m = materialConstants[i];
+		if (m.Estar == c.Estar && m.Gstar == c.Gstar && m.sigmaY == c.sigmaY && m.c2 == c.c2 && m.w == c.w && m.mu == c.mu) {
+			r.materials = int(i);
+			return;
+		}
+	}
+	materialConstants.push_back(c);
+	r.materials = int(materialConstants.size() - 1);
 }
 
 } // namespace yade

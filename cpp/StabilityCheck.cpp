@@ -76,7 +76,7 @@ Real StabilityCheck::evaluate()
 			const auto& v  = records[k].v;
 			const Real  a0 = v.yielded ? v.maxContactRadius : v.contactRadius;
 			const Real  r  = std::min(loop->particleRadius(pairs[k].a), loop->particleRadius(pairs[k].b));
-			consider(*Body::byId(pairs[k].id1, scene), *Body::byId(pairs[k].id2, scene), v.kn, records[k].k.Estar, a0, records[k].bulkStiffness, v.overlap, r);
+			consider(*Body::byId(pairs[k].id1, scene), *Body::byId(pairs[k].id2, scene), v.kn, loop->pairConstants(records[k]).Estar, a0, records[k].bulkStiffness, v.overlap, r);
 		}
 	}
 	limit    = best;

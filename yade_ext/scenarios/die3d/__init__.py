@@ -116,7 +116,8 @@ particles: shapes, lattice placement, building them from member spheres),
 springback, unloading stiffness, ejection force, inertia number, radial rings of a bushing),
 ``output`` (summary, ParaView files), ``run`` (run, checkpoint, resume), ``tooling`` (the core rod and
 the checks of the tooling's geometry), ``precompaction`` (the press phase before the strokes),
-``wall_friction`` (the density-dependent die-wall friction), ``levels`` (a multi-level part's regions:
+``wall_friction`` (the density-dependent die-wall friction), ``equal_density`` (an impact compact
+against press compacts of the same final density: Jonsén et al. 2007's finding), ``levels`` (a multi-level part's regions:
 parameters and geometry, pure numpy) and ``level_punches`` (their punches in the scene). The names below are the public API.
 """
 from .analysis import at_density, loading_curve, unloading_crossing  # noqa: F401

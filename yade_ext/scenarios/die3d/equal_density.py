@@ -18,7 +18,7 @@ import numpy as np
 from ... import params
 from .parameters import DEFAULTS as DIE_DEFAULTS, PARAMETER_RANGES
 
-#: |D_final(press) - D_final(impact)| accepted: about what the time step alone moves the final density
+#: ``|D_final(press) - D_final(impact)|`` accepted: about what the time step alone moves the final density
 #: (0.0016 for the 300-particle impact compact between time-step factors 0.01 and 0.05), 1 % of a 5 J/g
 #: stroke's density gain there (0.48 -> 0.63)
 DEFAULT_TOLERANCE = 0.002
@@ -85,7 +85,7 @@ def first_guess(final_density, springback):
 
 def find_target(evaluate, goal, guess, tolerance=DEFAULT_TOLERANCE, max_runs=DEFAULT_MAX_PRESS_RUNS,
                 bounds=TARGET_BOUNDS):
-    """The press target x with |evaluate(x)[0] - goal| <= ``tolerance``: ``evaluate(x)`` runs the press
+    """The press target x with ``|evaluate(x)[0] - goal| <= tolerance``: ``evaluate(x)`` runs the press
     to x and returns (final density, anything). From ``guess``, a step of slope one (D_final grows
     about as the target), then secant steps kept inside a bracket once there is one (bisection when
     the secant leaves it). Returns dict(target, final_density, result, history=[(x, D_final)]).

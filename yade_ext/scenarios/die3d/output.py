@@ -167,7 +167,9 @@ def _press_curve(p, h, c, info, rec, unfinished):
         t_end = next(ph["t_end_s"] for ph in c.vars["phases"] if ph["name"] == "unloading")
         # the recorder's samples of the unloading, closed by the state sample that ended it
         last = [r for r in c.rows if r["phase"] == "unloading"][-1:]
-        window = (t >= t0) & (t <= t_end)
+        # strictly before the end: the recorder's sample at t_end may already hold the upper punch
+        # lifted for an ejection (springback 0.82 instead of 0.018 in an impact compact at f_t 0.05)
+        window = (t >= t0) & (t < t_end)
         tt = np.concatenate([t[window], [r["t"] for r in last]])
         gap = np.concatenate([rec["rec_gap"][window], [r["z_upper"] - r["z_lower"] for r in last]])
         force = np.concatenate([rec["rec_upper_force"][window], [r["upper_force"] for r in last]])
