@@ -205,10 +205,11 @@ def main():
             o = res["frozen"]["own"]
             print(f"  LIGGGHTS 3.8 frozen: {lf * 1e6:8.1f} µs/step ({lf / N * 1e6:.3f} µs per particle-step): ours / LIGGGHTS "
                   f"{o['s'] / lf:.2f} (goal <= 1.5)")
-            # per contact-step: the pair (24 B) and its record (~320 B), two bodies' gathered state (3 x 72 B)
-            # read, and the force buffers of both bodies (2 x 48 B) read and written; per particle-step the
+            # per contact-step: the pair (24 B) and its record (248 B: R0 and a material-pair index, the
+            # law's variables, normal, contact point, bulk force; 328 B with the whole pair constants, before
+            # session 11), two bodies' gathered state (3 x 72 B) read, and the force buffers of both bodies (2 x 48 B) read and written; per particle-step the
             # gather (state, ~200 B) and the reduction (~100 B)
-            per_contact, per_particle = 24 + 320 + 2 * 72 + 2 * 2 * 48, 300
+            per_contact, per_particle = 24 + 248 + 2 * 72 + 2 * 2 * 48, 300
             floor = (per_contact * o["contacts"] + per_particle * N) / res["bandwidth_Bps"]
             print(f"  memory-bandwidth floor of our loop: {floor * 1e6:.1f} µs/step ({res['bandwidth_Bps'] / 1e9:.1f} GB/s copy bandwidth; "
                   f"{per_contact} B per contact-step, {per_particle} B per particle-step) against {o['s'] * 1e6:.1f} µs measured (frozen)")

@@ -87,12 +87,17 @@ public:
 	// read access for StabilityCheck, StateArrays (between steps or in a serial engine)
 	const std::vector<Pair>&      pairs() const { return pairList; }
 	const std::vector<Record>&    records() const { return pairRecords; }
-	//! The pair constants of a record: its material pair's with its R0, derived as the Ip2's (bit for bit).
+	//! The pair constants of a record: its material pair's with its R0. The three that depend on R0 are
+	//! epa::derive's expressions with their R0-free factors computed once (the same operations in the
+	//! same order: bit for bit the Ip2's constants).
 	epa::PairConstants<Real> pairConstants(const Record& r) const
 	{
-		epa::PairConstants<Real> k = materialConstants[r.materials];
+		const MaterialPair&      m = materialConstants[r.materials];
+		epa::PairConstants<Real> k = m.k;
 		k.R0                       = r.R0;
-		epa::derive(k);
+		k.hertzCoeff               = m.hertzFactor * std::sqrt(r.R0); // R(4) / R(3) * Estar * sqrt(R0)
+		k.plasticStiff             = m.plasticFactor * r.R0;          // R(6) * pi * c2 * sigmaY * R0
+		k.yieldOverlap             = r.R0 * m.yieldFactor * m.yieldFactor; // R0 * q * q
 		return k;
 	}
 	Body::id_t                    bodyId(int local) const { return particleIds[local]; }
@@ -137,8 +142,13 @@ private:
 	std::vector<Vector3r>     pos, vel, angVel;
 	std::vector<Pair>         pairList;
 	std::vector<Record>       pairRecords;
+	//! The constants of a pair of materials (any R0) and the R0-free factors of those that depend on R0.
+	struct MaterialPair {
+		epa::PairConstants<Real> k;
+		Real                     hertzFactor = 0, plasticFactor = 0, yieldFactor = 0;
+	};
 	//! the distinct pair constants but R0 of the contacts made so far (a few: one per pair of materials)
-	std::vector<epa::PairConstants<Real>> materialConstants;
+	std::vector<MaterialPair> materialConstants;
 	std::vector<boost::weak_ptr<Body>> particleRefs;
 	std::unordered_map<long long, Parked> parked;
 	// per-thread force and torque buffers

@@ -208,13 +208,19 @@ void SphereContactLoop::setConstants(size_t k)
 	Record&                         r = pairRecords[k];
 	r.R0                              = c.R0;
 	for (size_t i = 0; i < materialConstants.size(); ++i) {
-		const auto& m = materialConstants[i];
+		const auto& m = materialConstants[i].k;
 		if (m.Estar == c.Estar && m.Gstar == c.Gstar && m.sigmaY == c.sigmaY && m.c2 == c.c2 && m.w == c.w && m.mu == c.mu) {
 			r.materials = int(i);
 			return;
 		}
 	}
-	materialConstants.push_back(c);
+	// epa::derive's factors, as it writes them
+	MaterialPair m;
+	m.k             = c;
+	m.hertzFactor   = Real(4) / Real(3) * c.Estar;
+	m.plasticFactor = Real(6) * epa::pi<Real>() * c.c2 * c.sigmaY;
+	m.yieldFactor   = Real(9) * epa::pi<Real>() * c.c2 * c.sigmaY / (Real(2) * c.Estar);
+	materialConstants.push_back(m);
 	r.materials = int(materialConstants.size() - 1);
 }
 

@@ -37,3 +37,32 @@ def morton_bit_loop(cell):
         for axis in range(3):
             code |= ((int(cell[axis]) >> bit) & 1) << (3 * bit + axis)
     return code
+
+
+def die_held_at_rest(p, density, max_speed=1e-7):
+    """The 3D die of ``p`` pressed to ``density`` (a multi-level part's punches moving as they load),
+    the upper punch (and the raised lower punches) then held and the particles relaxed to rest (test
+    only: damping 0.8 and velocities zeroed every 1000 steps, 40 times; asserted: no particle faster
+    than ``max_speed`` [m/s], None: not asserted); returns (handles, Compaction)."""
+    from yade import O
+    from yade_ext import runner
+    from yade_ext.scenarios import die3d
+    from yade_ext.scenarios.die3d import level_punches
+    h = die3d.build(p)
+    comp = die3d.Compaction(p, h)
+    zu, zl = comp.gap()
+    level_punches.start_loading(p, h.get("levels"), zu - zl)
+    while comp.density() < density:
+        runner.run_steps(500)
+    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    level_punches.hold(h.get("levels"))
+    newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
+    newton.damping = 0.8
+    for _ in range(40):
+        for i in h["ids"]:
+            O.bodies[i].state.vel = (0, 0, 0)
+            O.bodies[i].state.angVel = (0, 0, 0)
+        runner.run_steps(1000)
+    vmax = max(O.bodies[i].state.vel.norm() for i in h["ids"])
+    assert max_speed is None or vmax < max_speed, f"not at rest: {vmax} m/s"
+    return h, comp

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from yade_ext import dies, materials, packing3d, runner
+import scenes
+from yade_ext import dies, materials, packing3d
 from yade_ext.scenarios import die3d
 
 R = 50e-6
@@ -216,25 +217,8 @@ def test_no_particle_leaves_the_die(kw, density):
 # --- statics ------------------------------------------------------------------------------------
 
 def _held_at_rest(p, density):
-    """Press to ``density``, hold the upper punch, relax the particles to rest (test only: damping
-    0.8 and velocities zeroed every 1000 steps, 40 times)."""
-    from yade import O
-    from yade_ext import engines
-    h = die3d.build(p)
-    comp = die3d.Compaction(p, h)
-    while comp.density() < density:
-        runner.run_steps(500)
-    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
-    newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
-    newton.damping = 0.8
-    for _ in range(40):
-        for i in h["ids"]:
-            O.bodies[i].state.vel = (0, 0, 0)
-            O.bodies[i].state.angVel = (0, 0, 0)
-        runner.run_steps(1000)
-    vmax = max(O.bodies[i].state.vel.norm() for i in h["ids"])
-    assert vmax < 1e-7, f"not at rest: {vmax} m/s"
-    return h, comp
+    """Press to ``density``, hold the upper punch, relax the particles to rest (tests/scenes.py)."""
+    return scenes.die_held_at_rest(p, density)
 
 
 @pytest.mark.slow

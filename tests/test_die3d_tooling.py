@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import scenes
 from yade_ext import dies, engines, materials, runner
 from yade_ext.scenarios import die3d
 from yade_ext.scenarios.die3d import analysis, wall_friction
@@ -165,20 +166,7 @@ def test_static_balance_of_a_bushing_counts_both_walls():
     relaxed as in test_die3d's static test): upper punch force = lower punch force + die-wall force +
     core-rod force within 1e-6 of the upper force, the core carrying a part (> 1 %) of the load."""
     from yade import O
-    p = params(**SMALL_BUSHING, punchSpeed=10.0)
-    h = die3d.build(p)
-    comp = die3d.Compaction(p, h)
-    while comp.density() < 0.58:
-        runner.run_steps(500)
-    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
-    newton = [e for e in O.engines if e.label == engines.INTEGRATOR_LABEL][0]
-    newton.damping = 0.8
-    for _ in range(40):
-        for i in h["ids"]:
-            O.bodies[i].state.vel = (0, 0, 0)
-            O.bodies[i].state.angVel = (0, 0, 0)
-        runner.run_steps(1000)
-    assert max(O.bodies[i].state.vel.norm() for i in h["ids"]) < 1e-7
+    h, comp = scenes.die_held_at_rest(params(**SMALL_BUSHING, punchSpeed=10.0), 0.58)
     f_up, f_low, f_die = comp.forces()
     f_core = -sum(O.forces.f(i)[2] for i in h["core_facets"])  # independent of tooling.core_force
     print(f"upper {f_up:.6e} N = lower {f_low:.6e} + die {f_die:.6e} + core {f_core:.6e} N "
