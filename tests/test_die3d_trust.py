@@ -202,3 +202,22 @@ def test_the_stroke_end_test_sees_rotations_and_neighbours_closing():
     for i in h["ids"]:
         O.bodies[i].state.angVel = (0, w, 0)
     assert not die3d._elements_released(c, h["e_stroke"])
+
+
+@pytest.mark.slow
+def test_a_punch_held_off_the_compact_after_a_stroke_is_reported():
+    """A stroke through two assists (60 particles, die 3 R, 2 J/g): the punch rebounds with the assists
+    and is held where it stops, 1.7 R above the compact. Its stroke density and springback (read from
+    the gap between the punch faces) are not the compact's: they are None with the reason, the run is
+    not complete (session 11: the 300-particle row read 0.481 after a stroke that peaked at 0.638,
+    below the fill, as a result); the energy balance still holds (1e-4)."""
+    p = params(**SMALL, mode="impact", compactionEnergy=2.0, restTime=1e-6, punchSpeed=5.0, assists=2, strokeMaxTime=2e-3,
+               maxTime=5e-3)
+    h, s, e, summary = die3d.run(p)
+    gap = summary["stroke_upper_punch_gap_m"][0]
+    print(f"punch {gap / R:.3f} R above the compact; {summary['stroke_relative_densities_reason']}; {summary['springback_reason']}")
+    assert gap > 0.5 * R
+    assert summary["stroke_relative_densities"] == [None] and "above the compact" in summary["stroke_relative_densities_reason"]
+    assert summary["springback"] is None and "above the compact" in summary["springback_reason"]
+    assert not summary["completed"] and any(ph.startswith("rest after stroke 1") for ph in summary["unfinished_phases"])
+    assert summary["energy_balance_rel_error"] < 1e-4

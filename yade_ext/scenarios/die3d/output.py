@@ -102,6 +102,7 @@ def summarise(p, h, c, info):
         stroke_relative_densities=stroke_densities,
         stroke_relative_densities_reason="; ".join(stroke_reasons) or None,
         cumulative_energy_J_per_g=[s["cumulative_energy_J_per_g"] for s in strokes],
+        stroke_upper_punch_gap_m=[s.get("upper_punch_gap_m") for s in strokes],
         axial_density_std_over_mean=float(np.std(final_slices) / np.mean(final_slices)),
         final_slice_relative_density=final_slices.tolist(), final_ring_relative_density=ring_density.tolist(),
         ring_edges_m=ring_edges.tolist(),
@@ -158,8 +159,11 @@ def _press_curve(p, h, c, info, rec, unfinished):
     out = dict(springback=None, springback_reason=None, unloading_stiffness_N_per_m=None, unloading_modulus_Pa=None,
                ejection_force_N=None, ejection_sliding_force_N=None, ejection_force_reason=None)
     t = rec["rec_t"]
+    off = [s_["reason"] for s_ in c.stroke_ends if s_.get("reason")]
     if not p.unload:
         out["springback_reason"] = "unload=False"
+    elif off:  # the unloaded height would be the gap to a punch held off the compact
+        out["springback_reason"] = off[-1]
     elif "unloading" in unfinished:
         out["springback_reason"] = unfinished["unloading"]
     else:
@@ -176,6 +180,11 @@ def _press_curve(p, h, c, info, rec, unfinished):
         before = t <= t0
         H_min = float(min(rec["rec_gap"][before].min(), info["H_min"])) if before.any() else info["H_min"]
         H0, k = analysis.unloading_crossing(tt, gap, force, t0)
+        prior = [r for r in c.rows if r["t"] <= t0][-1:]
+        if H0 is None and t_end <= t0 and prior:
+            # the unloading ended as it began: the punch carried no load (the compact had sprung back from
+            # it in the stroke's rebound); the compact's unloaded height is the gap then
+            H0 = float(prior[0]["z_upper"] - prior[0]["z_lower"])
         out["springback"] = analysis.springback(H_min, H0)
         if out["springback"] is None:
             out["springback_reason"] = "the upper punch force never reached zero in the recorded unloading"

@@ -3,6 +3,8 @@ place by index): loading or impact strokes with their rests, unloading, ejection
 start, its end test and its finish. Whether each phase finished (its end test met before its time
 limit) is kept in ``c.vars['phases']``: a quantity of a phase that did not finish is not reported
 (:mod:`~yade_ext.scenarios.die3d.output`)."""
+import numpy as np
+
 from . import level_punches
 from .sampling import shift_element
 from .tooling import follow_lower
@@ -48,6 +50,18 @@ def _elements_released(c, stroke_input):
     moving = h.get("bodies", h["ids"])  # the clumps, not their members
     kinetic += StateArrays.translationalKinetic(moving) + StateArrays.rotationalKinetic(moving)
     return kinetic < c.p.restEnergyFraction * stroke_input
+
+
+def _punch_off_compact(c):
+    """After a stroke's rest: how far [m] the upper punch face stands above the highest particle, 0 if
+    it touches the compact (within the overlaps). A punch that rebounded (through assists, say) is held
+    where it stopped; the gap between the punch faces then is not the compact's height, and the
+    stroke's density read from it is too low (300 particles, one 5 J/g stroke through two assists:
+    0.481 against 0.638 at the peak, below the fill's 0.483): it is reported None with this reason."""
+    from yade.wrapper import StateArrays
+    h = c.h
+    pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
+    return max(float(c.gap()[0] - (pos[:, 2] + h["radii"]).max()), 0.0)
 
 
 def _restack(c):
@@ -165,8 +179,14 @@ def _phases(p, c):
             def rested(c, ok, k=k):
                 # a stroke counts as finished when its impact ended and the compact rested its restTime
                 finished = ok and c.vars["phases"][-2]["finished"]
-                c.stroke_ends.append(dict(stroke=k + 1, relative_density=c.density(), t_s=O.time, finished=finished,
-                                          cumulative_energy_J_per_g=c.e_in / (h["powder_mass"] * 1e3)))
+                off = _punch_off_compact(c)
+                if off:  # the rest's record (appended before its finish): not a rest of the compact under the punch
+                    c.vars["phases"][-1].update(finished=False, reason=(
+                        f"rest after stroke {k + 1}: the upper punch rebounded and was held {off / R:.3g} R above the compact"))
+                c.stroke_ends.append(dict(stroke=k + 1, relative_density=c.density(), t_s=O.time, finished=finished and not off,
+                                          cumulative_energy_J_per_g=c.e_in / (h["powder_mass"] * 1e3), upper_punch_gap_m=off or 0.0,
+                                          reason=(f"stroke {k + 1}: the upper punch rebounded and was held {off / R:.3g} R above the "
+                                                  "compact: the gap between the punch faces is not its height") if off else None))
                 if k + 1 == p.strokes:
                     snapshot("struck")
             phases.append(_Phase(f"stroke {k + 1} of {p.strokes}", lambda c: _elements_released(c, h["e_stroke"]),
