@@ -208,9 +208,9 @@ def test_the_stroke_end_test_sees_rotations_and_neighbours_closing():
 def test_a_punch_held_off_the_compact_after_a_stroke_is_reported():
     """A stroke through two assists (60 particles, die 3 R, 2 J/g): the punch rebounds with the assists
     and is held where it stops, 1.7 R above the compact. Its stroke density and springback (read from
-    the gap between the punch faces) are not the compact's: they are None with the reason, the run is
-    not complete (session 11: the 300-particle row read 0.481 after a stroke that peaked at 0.638,
-    below the fill, as a result); the energy balance still holds (1e-4)."""
+    the gap between the punch faces) are not the compact's: they are None with the reason (until
+    session 11 they were reported as results), the run is not complete; the energy balance still
+    holds (1e-4)."""
     p = params(**SMALL, mode="impact", compactionEnergy=2.0, restTime=1e-6, punchSpeed=5.0, assists=2, strokeMaxTime=2e-3,
                maxTime=5e-3)
     h, s, e, summary = die3d.run(p)

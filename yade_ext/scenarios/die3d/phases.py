@@ -56,8 +56,8 @@ def _punch_off_compact(c):
     """After a stroke's rest: how far [m] the upper punch face stands above the highest particle, 0 if
     it touches the compact (within the overlaps). A punch that rebounded (through assists, say) is held
     where it stopped; the gap between the punch faces then is not the compact's height, and the
-    stroke's density read from it is too low (300 particles, one 5 J/g stroke through two assists:
-    0.481 against 0.638 at the peak, below the fill's 0.483): it is reported None with this reason."""
+    stroke's density read from it is too low (60 particles, 2 J/g through two assists: the punch
+    1.7 R above the highest particle): it is reported None with this reason."""
     from yade.wrapper import StateArrays
     h = c.h
     pos = np.frombuffer(StateArrays.positions(h["ids"]), dtype=np.float64).reshape(-1, 3)
