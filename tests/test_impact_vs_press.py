@@ -242,3 +242,11 @@ def test_small_impact_and_press_compacts_at_equal_final_density():
     assert t["ejection_force_N"]["impact"] > 0 and t["ejection_force_N"]["press"] > 0
     assert len(out["target"]["history"]) <= 4
     assert out["press"]["energy_balance_rel_error"] < 0.02 and out["impact"]["energy_balance_rel_error"] < 0.02
+
+
+def test_unloading_springback_is_none_when_the_strokes_density_is_not_the_compacts():
+    """An impact whose last stroke's density is None (the punch held off the compact: die3d.phases)
+    has no springback in the unloading (1 - 0.6/0.5 otherwise, read from the held compact)."""
+    base = dict(mode="impact", max_relative_density=0.65, final_relative_density=0.5)
+    assert ed.unloading_springback(dict(base, stroke_relative_densities=[None])) is None
+    assert abs(ed.unloading_springback(dict(base, stroke_relative_densities=[0.6])) - (0.6 / 0.5 - 1)) < 1e-15

@@ -89,6 +89,20 @@ def relative_error_series(errors, scale):
     return np.abs(np.asarray(errors, dtype=float)) / max(scale, 1e-300)
 
 
+def solid_volumes_between_radii(xy, radii, boundaries):
+    """The spheres' solid volume between consecutive distances from the axis ``boundaries`` (what lies
+    inside the first counts in the first, beyond the last in the last: len(boundaries) + 1 values):
+    each sphere's volume shared at every boundary as if it were a plane at that distance
+    (packing3d.cap_volume_below, exact caps; the boundary's curvature neglected, an error of order
+    R / radius)."""
+    from ... import packing3d
+    xy, radii = np.asarray(xy, dtype=float), np.asarray(radii, dtype=float)
+    d = np.hypot(xy[:, 0], xy[:, 1])
+    below = [0.0] + [float(packing3d.cap_volume_below(b, d, radii).sum()) for b in boundaries]
+    below.append(float(np.sum(4.0 / 3.0 * np.pi * radii ** 3)))
+    return np.diff(below)
+
+
 def annulus_rings(xy, radii, height, die_profile, core_profile, n_rings):
     """Radial density rings of a compact around a core rod: ``n_rings`` rings of equal width from the
     core's largest vertex radius to the die's, each the solid volume of the spheres in it over the
@@ -100,16 +114,13 @@ def annulus_rings(xy, radii, height, die_profile, core_profile, n_rings):
     cross-section within its outer radius minus within its inner one, minus the same of the core
     (dies.area_within_radius, exact for polygons; the first ring from the core's wall). Returns
     (ring edges [m], relative densities)."""
-    from ... import dies, packing3d
-    xy, radii = np.asarray(xy, dtype=float), np.asarray(radii, dtype=float)
+    from ... import dies
     r_in = float(np.hypot(core_profile[:, 0], core_profile[:, 1]).max())
     r_out = float(np.hypot(die_profile[:, 0], die_profile[:, 1]).max())
     edges = np.linspace(r_in, r_out, n_rings + 1)
-    d = np.hypot(xy[:, 0], xy[:, 1])
-    below = [0.0] + [float(packing3d.cap_volume_below(e, d, radii).sum()) for e in edges[1:-1]]
-    below.append(float(np.sum(4.0 / 3.0 * np.pi * radii ** 3)))
+    solid = solid_volumes_between_radii(xy, radii, edges[1:-1])
     within = np.array([dies.area_within_radius(die_profile, e) - dies.area_within_radius(core_profile, e) for e in edges])
     # the compact's slivers inside r_in (between a polygonal core's faces and its vertex circle) belong
     # to the first ring, as the volume there is counted in it
     within[0] = 0.0
-    return edges, np.diff(below) / (np.diff(within) * height)
+    return edges, solid / (np.diff(within) * height)

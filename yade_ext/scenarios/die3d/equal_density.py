@@ -144,10 +144,10 @@ def _runs(history):
 
 def springback(summary):
     """Relative height recovery from the smallest gap to the unloaded one, H_unloaded / H_min - 1 =
-    D_max / D_final - 1 (constant mass and cross-section), from the state samples. (The summary's
-    ``springback`` reads the recorder, whose sample at the unloading's last instant can already
-    hold the ejection's 20 R lift of the upper punch: 0.82 instead of 0.018 in an impact run at
-    timestepFactor 0.05.) An impact's includes the punch's rebound in the stroke."""
+    D_max / D_final - 1 (constant mass and cross-section), from the state samples; the summary's
+    ``springback`` is the same recovery read from the recorder's finer press curve (until session 11
+    its last sample could hold the ejection's 20 R lift of the upper punch: 0.82 instead of 0.018;
+    output._press_curve now stops before it). An impact's includes the punch's rebound in the stroke."""
     return summary["max_relative_density"] / summary["final_relative_density"] - 1.0
 
 
@@ -155,6 +155,8 @@ def unloading_springback(summary):
     """The part of :func:`springback` recovered in the unloading: from the compact at rest under the
     held punch (an impact's last stroke end) or at the press's turning point to the unloaded one."""
     ends = summary.get("stroke_relative_densities") or []
+    if summary["mode"] == "impact" and ends and ends[-1] is None:
+        return None  # the stroke's density is not the compact's (its reason is in the summary)
     loaded = ends[-1] if summary["mode"] == "impact" and ends else summary["max_relative_density"]
     return loaded / summary["final_relative_density"] - 1.0
 
@@ -204,7 +206,7 @@ QUANTITIES = (
     ("residual_radial_stress_MPa", lambda s: None if residual_radial_stress(s) is None else residual_radial_stress(s) * 1e-6),
     ("springback", springback),
     ("springback_unloading", unloading_springback),
-    ("springback_recorder", lambda s: s["springback"]),
+    ("springback_recorder", lambda s: s["springback"]),  # the summary's: equal to springback since session 11
     ("axial_density_std_over_mean", lambda s: s["axial_density_std_over_mean"]),
     ("radial_density_std_over_mean", radial_std_over_mean),
     # where the energy went (the run's end, ejection included): the law's plastic work, Coulomb friction

@@ -4,12 +4,12 @@ compact's volume over them and each level's density."""
 import numpy as np
 
 from ... import dies
-from . import levels
+from . import analysis, levels
 from .geometry import DIE_MASK
 
 
 def regions(p, die_profile, core_profile):
-    """Each region of ``p``'s levels (None without levels): dict(index, r_in, r_out [m] (None at the
+    """Each region of ``p``'s levels (None without levels): dict(r_in, r_out [m] (None at the
     axis / die wall), z0 [m], motion, area [m^2], base (True: on the base punch))."""
     lv = levels.parse(p)
     if lv is None:
@@ -18,7 +18,7 @@ def regions(p, die_profile, core_profile):
     radii = [r * R for r in lv["radii"]]
     areas = levels.region_areas(die_profile, core_profile, radii)
     bounds = [None] + radii + [None]
-    return [dict(index=k, r_in=bounds[k], r_out=bounds[k + 1], z0=z * R, motion=lv["motions"][k], area=float(areas[k]),
+    return [dict(r_in=bounds[k], r_out=bounds[k + 1], z0=z * R, motion=lv["motions"][k], area=float(areas[k]),
                  base=(z == 0)) for k, z in enumerate(lv["heights"])]
 
 
@@ -138,7 +138,7 @@ def forces(regs):
 def level_densities(regs, pos, radii, z_upper, z_base):
     """Relative density of each region's column (its solid volume over its area x height)."""
     bounds = [reg["r_out"] for reg in regs[:-1]]
-    solid = levels.region_solid_volumes(pos[:, :2], radii, bounds)
+    solid = analysis.solid_volumes_between_radii(pos[:, :2], radii, bounds)
     return [float(s / (reg["area"] * (z_upper - face_z(reg, z_base)))) for s, reg in zip(solid, regs)]
 
 

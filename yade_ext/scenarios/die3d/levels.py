@@ -23,8 +23,8 @@ punches are moved kinematically; their work is counted with the punches' (Kinema
 
 After loading the punches are held; in an ejection they move with the base. The relative density of
 the compact is the solid volume over the sum of each region's area x its height (upper punch face
-minus that region's lower face); :func:`level_densities` gives each level's, and
-:func:`step_shear` the axial force the powder of two neighbouring levels exchanges across their
+minus that region's lower face); ``level_punches.level_densities`` gives each level's, and
+``level_punches.step_shear`` the axial force the powder of two neighbouring levels exchanges across their
 boundary (the shear at the step, which the rule keeps small)."""
 import math
 
@@ -35,7 +35,6 @@ from .tooling import CORE_CLEARANCE
 
 #: faces of the step walls' polygons at the level boundaries (as the cylinder die's default)
 LEVEL_SEGMENTS = 48
-MOTIONS = ("fixed", "rule", "speed=", "to=")
 
 
 def _floats(text, name):
@@ -133,18 +132,6 @@ def region_areas(die_profile, core_profile, radii_m, n=LEVEL_SEGMENTS):
 def rule_speed(punch_speed, z0, gap0):
     """The powder-metallurgy rule's punch speed [m/s]: every level's height H_k = H0_k (1 - S t / H0)."""
     return -punch_speed * z0 / gap0
-
-
-def region_solid_volumes(xy, radii, boundaries_m):
-    """The particles' solid volume in each region: each sphere's volume shared at every boundary as if
-    the boundary were a plane at its distance from the axis (packing3d.cap_volume_below, as the
-    bushing's rings: the curvature neglected, an error of order R / radius)."""
-    from ... import packing3d
-    d = np.hypot(np.asarray(xy)[:, 0], np.asarray(xy)[:, 1])
-    r = np.asarray(radii, dtype=float)
-    below = [0.0] + [float(packing3d.cap_volume_below(b, d, r).sum()) for b in boundaries_m]
-    below.append(float(np.sum(4.0 / 3.0 * np.pi * r ** 3)))
-    return np.diff(below)
 
 
 def exchange_force(pos1, pos2, force_on_1, boundary):
