@@ -7,6 +7,9 @@
 #include <pkg/common/Sphere.hpp>
 #include <pkg/dem/ScGeom.hpp>
 #include <cmath>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 #include <sstream>
 
 namespace yade {
@@ -15,17 +18,37 @@ YADE_PLUGIN((BulkResponse));
 CREATE_LOGGER(BulkResponse);
 
 namespace {
-	//! The material of a body if it is a sphere with the bulk option, else nullptr.
-	const ElastoPlasticAdhesiveMat* bulkMaterial(const Body& b)
+	//! p as a T when it is one: the exact class by its class index first (the common case, without a
+	//! dynamic_cast on the per-contact path), a subclass by dynamic_cast.
+	template <typename T, typename B> T* asClass(B* p)
 	{
-		if (!dynamic_cast<const Sphere*>(b.shape.get())) return nullptr;
-		const auto* m = dynamic_cast<const ElastoPlasticAdhesiveMat*>(b.material.get());
-		return (m && m->highDensity == "bulk") ? m : nullptr;
+		if (!p) return nullptr;
+		if (p->getClassIndex() == T::getClassIndexStatic()) return static_cast<T*>(p);
+		return dynamic_cast<T*>(p);
 	}
+
+	const Sphere* asSphere(const Body& b) { return asClass<const Sphere>(b.shape.get()); }
+
+	//! The material of a body if it is a sphere with the bulk option, else nullptr (the material's
+	//! answer cached: a scene has a few materials and thousands of bodies).
+	struct BulkMaterialOf {
+		const Material*                 key   = nullptr;
+		const ElastoPlasticAdhesiveMat* value = nullptr;
+		const ElastoPlasticAdhesiveMat* operator()(const Body& b)
+		{
+			if (!asSphere(b)) return nullptr;
+			if (b.material.get() != key) {
+				key       = b.material.get();
+				const auto* m = dynamic_cast<const ElastoPlasticAdhesiveMat*>(key);
+				value     = (m && m->highDensity == "bulk") ? m : nullptr;
+			}
+			return value;
+		}
+	};
 
 	Real sphereRadius(const Body& b)
 	{
-		const auto* s = dynamic_cast<const Sphere*>(b.shape.get());
+		const auto* s = asSphere(b);
 		return s ? s->radius : 0;
 	}
 }
@@ -53,31 +76,42 @@ void BulkResponse::gather()
 	const size_t nb = scene->bodies->size();
 	sides.clear();
 	contacts.clear();
-	if (sidesOfBody.size() < nb) sidesOfBody.resize(nb);
-	for (auto& v : sidesOfBody)
-		v.clear();
 	// per body once (not per contact side): its bulk material (nullptr: none) and its sphere radius
 	bodyMaterial.assign(nb, nullptr);
 	bodyRadius.assign(nb, 0);
+	BulkMaterialOf bulkMaterial;
 	for (size_t id = 0; id < nb; ++id) {
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!b) continue;
 		bodyMaterial[id] = bulkMaterial(*b);
 		bodyRadius[id]   = sphereRadius(*b);
 	}
-	for (const auto& I : *scene->interactions) {
+	// this step's contacts of the container: as the law recorded them (in the container's order), or by a walk
+	Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* law = lawOf(*scene);
+	lawRecorded = !scanContainer && law && law->bulkEntriesOf(scene->iter, entries);
+	if (lawRecorded) {
+		for (const auto& e : entries) {
+			const Body::id_t id[2] = { e.id1, e.id2 };
+			if (static_cast<size_t>(std::max(id[0], id[1])) >= nb) continue;
+			const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
+			if (!m[0] && !m[1]) continue; // no bulk side (the law has set its bulk force to 0)
+			const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
+			Contact    c    = { e.phys, -1, { id[0], id[1] }, { -1, -1 }, { R[0] == 0, R[1] == 0 }, e.normal, e.contactPoint };
+			addSides(c, m, R, e.overlap, e.contactRadius);
+		}
+	} else for (const auto& I : *scene->interactions) {
 		if (!I->isReal()) continue;
 		const Body::id_t id[2] = { I->getId1(), I->getId2() };
 		if (static_cast<size_t>(std::max(id[0], id[1])) >= nb) continue;
-		auto* phys = dynamic_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
+		auto* phys = asClass<ElastoPlasticAdhesivePhys>(I->phys.get());
 		if (!phys) continue;
 		phys->bulkForce = phys->bulkStiffness = 0;
 		const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
 		if (!m[0] && !m[1]) continue; // no bulk side
-		auto* geom = dynamic_cast<ScGeom*>(I->geom.get());
+		const auto* geom = asClass<const ScGeom>(I->geom.get());
 		if (!geom || !phys->valid) continue;
 		const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
-		Contact    c    = { I.get(), -1, { id[0], id[1] }, { -1, -1 }, { R[0] == 0, R[1] == 0 } };
+		Contact    c    = { phys, -1, { id[0], id[1] }, { -1, -1 }, { R[0] == 0, R[1] == 0 }, geom->normal, geom->contactPoint };
 		addSides(c, m, R, geom->penetrationDepth, phys->contactRadius);
 	}
 	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each)
@@ -93,10 +127,11 @@ void BulkResponse::gather()
 			const ElastoPlasticAdhesiveMat* m[2]  = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
 			if (!m[0] && !m[1]) continue;
 			const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
-			Contact    c    = { nullptr, long(k), { id[0], id[1] }, { -1, -1 }, { false, false } };
+			Contact    c    = { nullptr, long(k), { id[0], id[1] }, { -1, -1 }, { false, false }, r.normal, r.contactPoint };
 			addSides(c, m, R, r.v.overlap, r.v.contactRadius);
 		}
 	}
+	indexSides(nb);
 }
 
 // The sides of one contact (h its overlap, a the thesis's contact radius), one per bulk sphere.
@@ -118,11 +153,30 @@ void BulkResponse::addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[
 			s.c = h; // the flat body's surface
 			s.s = 1;
 		}
+		s.A       = 0;
 		c.side[k] = static_cast<int>(sides.size());
-		sidesOfBody[s.body].push_back(c.side[k]);
 		sides.push_back(s);
 	}
 	contacts.push_back(c);
+}
+
+// Each body's sides in one array (a counting sort, stable: in the order they were found).
+void BulkResponse::indexSides(size_t nb)
+{
+	sideStart.assign(nb + 1, 0);
+	for (const Side& s : sides)
+		++sideStart[s.body + 1];
+	for (size_t id = 0; id < nb; ++id)
+		sideStart[id + 1] += sideStart[id];
+	sideOfBody.resize(sides.size());
+	sideHeight.resize(sides.size());
+	std::vector<int>& next = scratch;
+	next.assign(sideStart.begin(), sideStart.end() - 1);
+	for (size_t k = 0; k < sides.size(); ++k) {
+		const int at    = next[sides[k].body]++;
+		sideOfBody[at]  = static_cast<int>(k);
+		sideHeight[at]  = sides[k].c;
+	}
 }
 
 void BulkResponse::updateParticles()
@@ -137,6 +191,7 @@ void BulkResponse::updateParticles()
 	volumetricStrain.assign(nb, 0);
 	pressure.assign(nb, 0);
 	owner.resize(nb);
+	ownerBody.resize(nb, nullptr);
 	bound.resize(nb, 0);
 	stiffnessRow.assign(nb, 0);
 	const Real pi = ::epa::bulk::pi<Real>();
@@ -150,28 +205,29 @@ void BulkResponse::updateParticles()
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		const Real              R = bodyRadius[id];
 		// a new body, or another body under a reused id: a fresh state (after O.load the owner is re-bound)
-		const bool replaced = bound[id] && owner[id].lock() != b; // erased (expired) or another body
+		const bool replaced = bound[id] && (owner[id].expired() || ownerBody[id] != b.get()); // erased or another body
 		if (!(apparentRadius[id] > 0) || replaced || apparentRadius[id] < R) {
 			apparentRadius[id]  = R;
 			activated[id]       = 0;
 			referenceVolume[id] = 0;
 		}
-		owner[id] = b;
-		bound[id] = 1;
-		static thread_local std::vector<Real> t;
-		t.clear();
-		Real lawArea = 0;
-		for (const int k : sidesOfBody[id]) {
-			t.push_back(sides[k].c);
-			lawArea += sides[k].lawArea;
+		if (!bound[id] || owner[id].expired() || ownerBody[id] != b.get()) {
+			owner[id]     = b;
+			ownerBody[id] = b.get();
 		}
+		bound[id] = 1;
+		const int   first = sideStart[id], n = sideStart[id + 1] - first;
+		const Real* t     = sideHeight.data() + first; // the heights of its caps
+		Real        lawArea = 0;
+		for (int j = first; j < first + n; ++j)
+			lawArea += sides[sideOfBody[j]].lawArea;
 		const Real V   = 4 * pi * R * R * R / 3;
 		Real       rho = apparentRadius[id];
 		if (!activated[id]) {
 			bool capped = false;
-			rho         = ::epa::bulk::apparentRadius(V, rho, growthLimit * R, t.data(), t.size(), &capped);
+			rho         = ::epa::bulk::apparentRadius(V, rho, growthLimit * R, t, size_t(n), &capped);
 			apparentRadius[id] = rho;
-			const auto g       = ::epa::bulk::particleGeometry(rho, t.data(), t.size());
+			const auto g       = ::epa::bulk::particleGeometry(rho, t, size_t(n));
 			if (capped || ::epa::bulk::freeSurfaceRatio(g.freeArea, lawArea) < m->psiB) {
 				activated[id] = 1;
 				// the strain counts from here: V after an exact growth; less if no radius could hold V
@@ -180,16 +236,19 @@ void BulkResponse::updateParticles()
 				capped_[id]         = capped;
 			}
 		}
-		const auto g             = ::epa::bulk::particleGeometry(rho, t.data(), t.size());
+		const auto g             = ::epa::bulk::particleGeometry(rho, t, size_t(n));
 		freeSurfaceRatio[id]     = ::epa::bulk::freeSurfaceRatio(g.freeArea, lawArea);
 		geometricVolume[id]      = g.volume;
 		volumetricStrain[id]     = activated[id] ? ::epa::bulk::volumetricStrain(g.volume, referenceVolume[id]) : Real(0);
 		pressure[id]             = ::epa::bulk::bulkModulus(m->young, m->poisson) * volumetricStrain[id];
 		// Gershgorin row of the confined particle's stiffness per unit (A s) of a contact: (kappa / V) sum (A' s')
+		// and each side's flat area at this rho, for the forces (the one thread of this body writes its sides)
 		Real As = 0;
-		if (activated[id])
-			for (const int k : sidesOfBody[id])
-				As += ::epa::bulk::cap(rho, sides[k].c).flatArea * std::abs(sides[k].s);
+		for (int j = first; j < first + n; ++j) {
+			Side& s = sides[sideOfBody[j]];
+			s.A     = ::epa::bulk::cap(rho, s.c).flatArea;
+			if (activated[id]) As += s.A * std::abs(s.s);
+		}
 		stiffnessRow[id] = activated[id] ? ::epa::bulk::bulkModulus(m->young, m->poisson) / referenceVolume[id] * As : Real(0);
 	}
 }
@@ -206,38 +265,38 @@ void BulkResponse::applyForces()
 		Real           F = 0, k = 0;
 		for (int j = 0; j < 2; ++j) {
 			if (c.side[j] < 0) continue;
-			const Side& s   = sides[c.side[j]];
-			const Real  rho = apparentRadius[s.body];
-			const Real  A   = ::epa::bulk::cap(rho, s.c).flatArea;
-			F += pressure[s.body] * A * s.s;
-			k += stiffnessRow[s.body] * A * std::abs(s.s);
+			const Side& s = sides[c.side[j]];
+			F += pressure[s.body] * s.A * s.s;
+			k += stiffnessRow[s.body] * s.A * std::abs(s.s);
 		}
-		Vector3r normal, contactPoint;
-		if (c.I) {
-			auto*       phys = static_cast<ElastoPlasticAdhesivePhys*>(c.I->phys.get());
-			const auto* geom = static_cast<const ScGeom*>(c.I->geom.get());
-			phys->bulkForce     = F;
-			phys->bulkStiffness = k;
-			normal              = geom->normal;
-			contactPoint        = geom->contactPoint;
+		if (c.phys) {
+			c.phys->bulkForce     = F;
+			c.phys->bulkStiffness = k;
 		} else {
 			auto& r         = loop->mutableRecords()[c.pair];
 			r.bulkForce     = F;
 			r.bulkStiffness = k;
-			normal          = r.normal;
-			contactPoint    = r.contactPoint;
 		}
 		if (F == 0) continue;
-		const Vector3r f = F * normal; // on body 2, away from body 1
+		const Vector3r f = F * c.normal; // on body 2, away from body 1
 		scene->forces.addForce(c.id[1], f);
 		scene->forces.addForce(c.id[0], -f);
 		// a sphere's force is central; a flat body takes the torque of the force at the contact point
 		for (int j = 0; j < 2; ++j) {
 			if (!c.flat[j]) continue;
-			const Vector3r arm = contactPoint - Body::byId(c.id[j], scene)->state->pos;
+			const Vector3r arm = c.contactPoint - Body::byId(c.id[j], scene)->state->pos;
 			scene->forces.addTorque(c.id[j], arm.cross(j == 0 ? Vector3r(-f) : f));
 		}
 	}
+}
+
+Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* BulkResponse::lawOf(const Scene& scene)
+{
+	for (const auto& e : scene.engines)
+		if (const auto* loop = dynamic_cast<const InteractionLoop*>(e.get()))
+			for (const auto& f : loop->lawDispatcher->functors)
+				if (auto* l = dynamic_cast<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive*>(f.get())) return l;
+	return nullptr;
 }
 
 void BulkResponse::action()
@@ -274,6 +333,14 @@ void BulkResponse::action()
 	nParticles    = nPart;
 	nCapped       = nCap;
 	if (scene->trackEnergy) scene->energy->add(U, "bulkStored", energyIx, /*reset every step*/ true);
+	// the law records the next step's contacts for gather
+	if (auto* law = lawOf(*scene)) {
+#ifdef YADE_OPENMP
+		law->armBulkRecording(scene->iter, omp_get_max_threads());
+#else
+		law->armBulkRecording(scene->iter, 1);
+#endif
+	}
 	for (const Real p : pressure) {
 		if (!std::isfinite(p)) {
 			std::ostringstream o;

@@ -4,6 +4,7 @@
 *************************************************************************/
 #pragma once
 
+#include "ElastoPlasticAdhesive.hpp"
 #include <core/Body.hpp>
 #include <core/GlobalEngine.hpp>
 #include <boost/weak_ptr.hpp>
@@ -11,7 +12,6 @@
 
 namespace yade {
 
-class ElastoPlasticAdhesiveMat;
 
 /*! Above D ~ 0.8 the thesis's pairwise law counts the solid twice: the material of every overlap
     stays in both spheres, contacts of one particle overlap each other, and P(D) keeps the slope of the
@@ -48,18 +48,27 @@ class BulkResponse : public GlobalEngine {
 		Real       c; // height of the cap the contact removes from the material sphere [m]
 		Real       s; // -dc/dd
 		Real       lawArea; // pi a^2 of the thesis's law at this contact [m^2]
+		Real       A;       // the flat's area pi (2 rho c - c^2) at this step's rho [m^2] (updateParticles)
 	};
 	struct Contact {
-		Interaction* I;       // a contact of the interaction container, or nullptr for
-		long         pair;    // a particle pair of SphereContactLoop (its index there), -1 otherwise
-		Body::id_t   id[2];
-		int          side[2]; // index in sides of body 1's and body 2's side, -1 if it has none
-		bool         flat[2]; // body k is not a sphere
+		ElastoPlasticAdhesivePhys* phys; // a contact of the interaction container, or nullptr for
+		long                       pair; // a particle pair of SphereContactLoop (its index there), -1 otherwise
+		Body::id_t                 id[2];
+		int                        side[2]; // index in sides of body 1's and body 2's side, -1 if it has none
+		bool                       flat[2]; // body k is not a sphere
+		Vector3r                   normal, contactPoint; // of the container's contact (copied: applyForces need not read its geometry)
 	};
 	std::vector<Side>                    sides;
 	std::vector<Contact>                 contacts;
-	std::vector<std::vector<int>>        sidesOfBody; // reused each step (no allocation once warm)
+	// the sides of each body in one array (compressed rows, in the order the sides were found: the sums
+	// over a body's caps keep their order): body id's sides are sideOfBody[sideStart[id] .. sideStart[id+1])
+	// and their cap heights sideHeight[...] at the same places
+	std::vector<int>                     sideStart, sideOfBody;
+	std::vector<Real>                    sideHeight;
+	std::vector<int>                     scratch;     // indexSides' next free place per body
+	std::vector<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::BulkEntry> entries;     // this step's contacts as the law recorded them
 	std::vector<boost::weak_ptr<Body>>   owner;       // the body each state belongs to (not saved: re-bound after O.load)
+	std::vector<const Body*>             ownerBody;   // owner's address, to check it without locking the weak pointer
 	std::vector<char>                    bound;       // owner[id] has been set since the last O.load
 	std::vector<Real>                    stiffnessRow; // (kappa / V) sum over the body's contacts of A s (confined bodies)
 	std::vector<const ElastoPlasticAdhesiveMat*> bodyMaterial; // per body: its bulk material, nullptr if none (this step)
@@ -68,6 +77,8 @@ class BulkResponse : public GlobalEngine {
 	bool                                 anyBulkMaterial() const;
 	void                                 gather();
 	void                                 addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius);
+	void                                 indexSides(size_t nb);
+	static Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* lawOf(const Scene& scene);
 	void                                 updateParticles();
 	void                                 applyForces();
 
@@ -92,6 +103,8 @@ public:
 		((int,nActivated,0,Attr::readonly,"Number of confined particles at the last step."))
 		((int,nCapped,0,Attr::readonly,"Number of particles confined because no apparent radius below :yref:`growthLimit<BulkResponse.growthLimit>` $R$ (or the peak of the disjoint-cap volume) could hold their volume: the model's geometry is then outside its validity for them (their strain counts from the volume they had)."))
 		((int,nParticles,0,Attr::readonly,"Number of particles with the bulk option at the last step."))
+		((bool,scanContainer,false,,"Find the contacts by walking the interaction container every step instead of taking those the law recorded while it processed them (the same contacts in the same order, hence the same result; the walk is slower: for tests)."))
+		((bool,lawRecorded,false,(Attr::readonly|Attr::noSave),"The last step took its contacts from the law's record (false: it walked the container: the first step, after O.load or a change of O.engines, or with scanContainer)."))
 		,
 		/*ctor*/,
 		.def("psi",&BulkResponse::psiList,"Free-surface ratio per body id (list).")

@@ -11,8 +11,12 @@
 #include <core/Scene.hpp>
 #include <core/Cell.hpp>
 #include <pkg/common/Sphere.hpp>
+#include <algorithm>
 #include <atomic>
 #include <sstream>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 
 namespace yade {
 
@@ -513,11 +517,58 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 		return false;
 	}
 
+	if (bulkArmedAt + 1 == scene->iter) recordForBulk(*phys, *geom, *I);
+
 	// ---- apply at the contact point (torques matter for 3D runs with rotations)
 	const State*   s1     = Body::byId(id1, scene)->state.get();
 	const State*   s2     = Body::byId(id2, scene)->state.get();
 	const Vector3r shift2 = scene->isPeriodic ? Vector3r(scene->cell->hSize * I->cellDist.cast<Real>()) : Vector3r::Zero();
 	applyForceAtContactPoint(-phys->normalForce - phys->shearForce, geom->contactPoint, id1, s1->se3.position, id2, s2->se3.position + shift2);
+	return true;
+}
+
+// ------------------------------------------------------------------ Law2: the contacts for BulkResponse
+void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::armBulkRecording(long iter, int threads)
+{
+	threads = std::max(1, threads);
+	if (int(bulkEntries.size()) != threads) {
+		bulkEntries.assign(threads, {});
+		bulkEntriesIter.assign(threads, -1);
+	}
+	bulkOverflow = false;
+	bulkArmedAt  = iter;
+}
+
+void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::recordForBulk(ElastoPlasticAdhesivePhys& phys, const ScGeom& geom, const Interaction& I)
+{
+#ifdef YADE_OPENMP
+	const size_t t = static_cast<size_t>(omp_get_thread_num());
+#else
+	const size_t t = 0;
+#endif
+	if (t >= bulkEntries.size()) {
+		bulkOverflow = true;
+		return;
+	}
+	auto& entries = bulkEntries[t];
+	if (bulkEntriesIter[t] != scene->iter) {
+		entries.clear();
+		bulkEntriesIter[t] = scene->iter;
+	}
+	entries.push_back({ &phys, I.linIx, I.getId1(), I.getId2(), geom.penetrationDepth, phys.contactRadius, geom.normal, geom.contactPoint });
+	// BulkResponse sets them for the contacts with a bulk side (this step's friction has used them)
+	phys.bulkForce = phys.bulkStiffness = 0;
+}
+
+bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::bulkEntriesOf(long iter, std::vector<BulkEntry>& out) const
+{
+	out.clear();
+	if (bulkArmedAt + 1 != iter || bulkOverflow) return false;
+	for (size_t t = 0; t < bulkEntries.size(); ++t)
+		if (bulkEntriesIter[t] == iter) out.insert(out.end(), bulkEntries[t].begin(), bulkEntries[t].end());
+	// the threads took chunks of the container: put them back in its order (one thread: already)
+	const auto byPlace = [](const BulkEntry& a, const BulkEntry& b) { return a.linIx < b.linIx; };
+	if (!std::is_sorted(out.begin(), out.end(), byPlace)) std::sort(out.begin(), out.end(), byPlace);
 	return true;
 }
 

@@ -161,6 +161,29 @@ class Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive : public LawFu
 	Vector3r          contactPointShear(const ScGeom& geom, const Interaction& I) const;
 
 public:
+	//! What BulkResponse needs of a contact in this step, recorded here while the contact's objects are
+	//! in cache: walking the interaction container again costs BulkResponse three dependent heap reads per
+	//! interaction (3/4 of its time in benchmarks/bench_bulk.py).
+	struct BulkEntry {
+		ElastoPlasticAdhesivePhys* phys;
+		int                        linIx; // the interaction's place in the container: the order of a walk through it
+		Body::id_t                 id1, id2;
+		Real                       overlap, contactRadius;
+		Vector3r                   normal, contactPoint;
+	};
+	//! BulkResponse, after its step iter: record the contacts of step iter + 1 (threads: the most OpenMP threads).
+	void armBulkRecording(long iter, int threads);
+	//! The contacts recorded in step iter in the container's order, if the whole step was recorded; else false.
+	bool bulkEntriesOf(long iter, std::vector<BulkEntry>& out) const;
+
+private:
+	std::vector<std::vector<BulkEntry>> bulkEntries;     // per OpenMP thread
+	std::vector<long>                   bulkEntriesIter; // per thread: the step its entries belong to
+	long                                bulkArmedAt = -2;
+	std::atomic<bool>                   bulkOverflow { false }; // a thread beyond the buffers: the step is not complete
+	void                                recordForBulk(ElastoPlasticAdhesivePhys& phys, const ScGeom& geom, const Interaction& I);
+
+public:
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	void postLoad(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive&) { historyIndexBuilt = false; }
 	void preSave(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive&) { purgeHistory(); }

@@ -3,6 +3,7 @@ against an independent implementation (tests/reference_bulk.py: other formulas, 
 finite differences of the energy), on forces on bodies; its energy balance in an impact; O.save /
 O.load; the option off being the thesis's law bit for bit; bad input."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -264,3 +265,48 @@ def test_bulk_engine_before_the_interaction_loop_is_refused():
     O.dt = 0.1 * timestep.critical_time_step()
     with pytest.raises(ValueError, match="after InteractionLoop"):
         runner.run_steps(2)
+
+
+def _pressed_cell(scan, steps=2500):
+    """64 bulk Al spheres (a jittered simple cubic lattice in a periodic cell, friction on) pressed
+    isotropically from D 0.39 past confinement; BulkResponse finds its contacts by walking the
+    interaction container (scan) or takes those the law recorded. Returns positions and the engine."""
+    import random
+    from yade import Matrix3, O, utils
+    O.reset()
+    O.periodic = True
+    n, a = 4, 2.2 * R
+    O.cell.hSize = Matrix3(n * a, 0, 0, 0, n * a, 0, 0, 0, n * a)
+    mat = materials.aluminium(adhesion=False, friction=True)
+    mat.highDensity = "bulk"
+    mat.psiB = 0.9
+    O.materials.append(mat)
+    rng = random.Random(3)
+    for i in range(n):
+        for j in range(n):
+            for k in range(n):
+                O.bodies.append(utils.sphere([(x + 0.5) * a + rng.uniform(-0.1, 0.1) * R for x in (i, j, k)], R, material=mat))
+    O.engines = engines.standard_engines(damping=0.3)
+    _bulk_engine().scanContainer = scan
+    O.dt = 0.2 * timestep.critical_time_step()
+    rate = math.log(0.88 / 0.39) / 3 / (steps * O.dt)
+    O.cell.velGrad = Matrix3(-rate, 0, 0, 0, -rate, 0, 0, 0, -rate)
+    runner.run_steps(steps)
+    return [tuple(b.state.pos) for b in O.bodies], _bulk_engine()
+
+
+def test_contacts_recorded_by_the_law_give_the_walk_through_the_container():
+    """BulkResponse takes the contacts the law recorded while it processed them (in the container's
+    order, put back after the threads' chunks); walking the container instead must give the same
+    particles to the last bit, through confinement. This file also runs in the 2-thread process, where
+    the generic path itself is not bit-reproducible (InteractionLoop's guided chunks decide each
+    body's force sum order; two walks differ by ~1e-15 R there): within 1e-9 R then."""
+    walked, eng_walk = _pressed_cell(scan=True)
+    assert not eng_walk.lawRecorded
+    recorded, eng = _pressed_cell(scan=False)
+    assert eng.lawRecorded, "the default path must take the law's record"
+    assert eng.nActivated > 0 and eng.stored > 0, "the bulk response must act"
+    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
+        assert recorded == walked
+    else:
+        assert_allclose(np.array(recorded), np.array(walked), rtol=0, atol=1e-9 * R)

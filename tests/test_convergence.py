@@ -51,3 +51,26 @@ def test_the_3d_impact_is_a_case_of_the_study():
                    max_upper_punch_pressure_Pa=9e7, springback=0.02)
     assert extract(summary) == dict(max_relative_density=0.7, stroke_relative_density=0.71, final_relative_density=0.68,
                                     max_upper_punch_pressure=9e7, springback=0.02)
+
+
+def test_the_high_density_die_is_a_case_driven_by_its_punch_speed(monkeypatch):
+    """The quasi-static die to 0.95 (issue 21) is a case: its quantities are read from a summary, and
+    the sensitivity run perturbs the punch speed that drives it (an impact velocity would change nothing)."""
+    module, overrides, extract = convergence.cases()["die3d_high_density"]
+    assert overrides["mode"] == "quasistatic" and overrides["targetDensity"] == 0.95 and overrides["highDensity"] == "bulk"
+    summary = dict(pressure_at_density_Pa={"0.85": 4e8, "0.90": 1e9, "0.95": 2e9}, final_relative_density=0.86, springback=0.1,
+                   largest_overlap_over_radius=0.7, bulk_confined_fraction=0.98)
+    assert extract(summary) == {"pressure_at_0.85": 4e8, "pressure_at_0.90": 1e9, "pressure_at_0.95": 2e9, "final_relative_density": 0.86,
+                                "springback": 0.1, "largest_overlap_over_radius": 0.7, "bulk_confined_fraction": 0.98}
+    seen = []
+
+    def fake_run(p):
+        seen.append((p.punchSpeed, p.impactVelocity, p.timestepFactor))
+        return [dict(summary, energy_balance_rel_error=1e-8, steps=1, wall_clock_s=0.0, dt_s=1e-9)]
+
+    monkeypatch.setattr(module, "run", fake_run)
+    convergence.run_case("die3d_high_density", 0.02)
+    convergence.run_case("die3d_high_density", 0.02, perturb=True)
+    (v0, u0, f0), (v1, u1, f1) = seen
+    assert f0 == f1 == 0.02 and u1 == u0
+    assert v1 == pytest.approx(v0 * (1 + convergence.PERTURBATION), rel=1e-15) and v1 != v0

@@ -49,17 +49,21 @@ def cases():
     if die3d is not None and hasattr(die3d, "TIMESTEP_STUDY"):
         overrides, extract = die3d.TIMESTEP_STUDY
         out["die3d_impact"] = (die3d, overrides, extract)
+    if die3d is not None and hasattr(die3d, "TIMESTEP_STUDY_HIGH_DENSITY"):
+        overrides, extract = die3d.TIMESTEP_STUDY_HIGH_DENSITY
+        out["die3d_high_density"] = (die3d, overrides, extract)
     return out
 
 
 def run_case(name, factor, perturb=False):
     """One run; returns dict(quantities, energy_balance_rel_error, steps, wall_clock_s) or
     dict(refused=message) when the factor exceeds the stability limit. ``perturb``: the impact
-    velocity times (1 + PERTURBATION)."""
+    velocity (a quasi-static die: the punch speed) times (1 + PERTURBATION)."""
     module, overrides, extract = cases()[name]
     p = _namespace(module, timestepFactor=factor, **overrides)
     if perturb:
-        key = next(k for k in ("impactVelocity", "hammerVelocity") if hasattr(p, k))
+        # what drives the run: a quasi-static die is driven by its punch's speed, the others by an impact
+        key = "punchSpeed" if getattr(p, "mode", None) == "quasistatic" else next(k for k in ("impactVelocity", "hammerVelocity") if hasattr(p, k))
         setattr(p, key, getattr(p, key) * (1 + PERTURBATION))
     try:
         result = module.run(p)

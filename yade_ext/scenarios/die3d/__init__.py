@@ -126,7 +126,7 @@ from .fill import (FILL_CODE, FILL_KEYS, fill, fill_cache_path, fill_from_positi
 from .geometry import DIE_MASK, FIRST_ELEMENT_BIT, LOWER_MASK, PARTICLE_MASK, UPPER_MASK, add_die, die_geometry  # noqa: F401
 from .output import VTKSnapshots, summarise  # noqa: F401
 from .parameters import (DEFAULTS, DENSITY_KEYS, DIES, FULL_TABLE, MODES, NOT_RESULTS, PARAMETER_RANGES,  # noqa: F401
-                         REFERENCES, TIMESTEP_STUDY, check, state_interval)
+                         REFERENCES, TIMESTEP_STUDY, TIMESTEP_STUDY_HIGH_DENSITY, check, state_interval)
 from .phases import _elements_released  # noqa: F401  (tests)
 from .run import PERTURBATION, band_floors, checkpoint, perturbed_run, run, seed_reference  # noqa: F401
 from .sampling import Compaction, Progress  # noqa: F401

@@ -277,3 +277,16 @@ TIMESTEP_STUDY = (
                    final_relative_density=s["final_relative_density"],
                    max_upper_punch_pressure=s["max_upper_punch_pressure_Pa"], springback=s["springback"]))
 
+#: The high-density case of the time-step study (issue 21): the row ``qs_hd_small`` of
+#: die_3d_high_density.table (300 particles in a 5 R cylinder pressed quasi-statically at 1 m/s to
+#: D = 0.95 with the bulk response, then unloaded): the pressure at 0.85, 0.90 and 0.95, the unloaded
+#: density, the springback, the largest overlap and the confined fraction. The bulk stiffness enters
+#: the stability check, so a factor may be refused here that the pairwise law allows.
+TIMESTEP_STUDY_HIGH_DENSITY = (
+    dict(mode="quasistatic", nParticles=300, dieRadius=5.0, targetDensity=0.95, highDensity="bulk", unload=True, eject=False,
+         maxTime=3e-3, quiet=True, vtkSnapshots=False),
+    lambda s: dict({f"pressure_at_{d}": s["pressure_at_density_Pa"].get(d) for d in ("0.85", "0.90", "0.95")},
+                   final_relative_density=s["final_relative_density"], springback=s["springback"],
+                   largest_overlap_over_radius=s["largest_overlap_over_radius"],
+                   bulk_confined_fraction=s["bulk_confined_fraction"]))
+
