@@ -39,6 +39,13 @@ def morton_bit_loop(cell):
     return code
 
 
+def die_params(**kw):
+    """The 3D die's parameters (yade_ext.scenarios.die3d.DEFAULTS) quiet and without VTK files, with ``kw``."""
+    import types
+    from yade_ext.scenarios import die3d
+    return types.SimpleNamespace(**dict(die3d.DEFAULTS, **dict(dict(quiet=True, vtkSnapshots=False), **kw)))
+
+
 def die_held_at_rest(p, density, max_speed=1e-7):
     """The 3D die of ``p`` pressed to ``density`` (a multi-level part's punches moving as they load),
     the upper punch (and the raised lower punches) then held and the particles relaxed to rest (test

@@ -2,7 +2,6 @@
 rate independence and P(D) against an affine estimate. Small packings (100-250 particles in dies
 of radius 4-5 R); the settled fills are cached in out/die_3d/.fill_cache like the scenario's."""
 import math
-import types
 
 import numpy as np
 import pytest
@@ -15,10 +14,7 @@ from yade_ext.scenarios import die3d
 R = 50e-6
 
 
-def params(**kw):
-    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
-    p.update(kw)
-    return types.SimpleNamespace(**p)
+params = scenes.die_params
 
 
 SMALL = dict(nParticles=200, dieRadius=5.0)

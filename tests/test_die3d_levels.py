@@ -2,7 +2,6 @@
 the levels' geometry and parameters (die3d.levels), and a two-level die pressed with the punches
 fixed and moved by the powder-metallurgy rule (die3d.level_punches)."""
 import math
-import types
 
 import numpy as np
 import pytest
@@ -16,10 +15,7 @@ from yade_ext.scenarios.die3d import levels
 R = 50e-6
 
 
-def params(**kw):
-    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
-    p.update(kw)
-    return types.SimpleNamespace(**p)
+params = scenes.die_params
 
 
 # --- geometry (pure numpy) ----------------------------------------------------------------------

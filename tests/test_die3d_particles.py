@@ -4,7 +4,6 @@ volume is the spheres' it replaces, and the fill key separates clump and sphere 
 stored fill that predates the shape parameters still seeds as the default (spheres)."""
 import json
 import math
-import types
 
 import numpy as np
 import pytest
@@ -12,14 +11,12 @@ from numpy.testing import assert_allclose
 
 from yade_ext import clumps, energy, engines, materials, runner
 from yade_ext.scenarios import die3d
+import scenes
 
 R = 50e-6
 
 
-def params(**kw):
-    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
-    p.update(kw)
-    return types.SimpleNamespace(**p)
+params = scenes.die_params
 
 
 def test_kinetic_energy_of_the_balance_counts_clumps_not_members():

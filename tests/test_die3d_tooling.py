@@ -2,7 +2,6 @@
 density-dependent die-wall friction. Small packings (100-150 particles); the settled fills are
 cached in out/die_3d/.fill_cache like the scenario's."""
 import math
-import types
 
 import numpy as np
 import pytest
@@ -16,10 +15,7 @@ from yade_ext.scenarios.die3d import analysis, wall_friction
 R = 50e-6
 
 
-def params(**kw):
-    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
-    p.update(kw)
-    return types.SimpleNamespace(**p)
+params = scenes.die_params
 
 
 BUSHING = dict(nParticles=150, dieRadius=6.0, coreRadius=2.0)

@@ -17,14 +17,14 @@ from numpy.testing import assert_allclose
 import reference_law as ref
 from yade_ext import materials, timestep
 from yade_ext.scenarios import die3d
+import scenes
 
 ROOT = Path(__file__).resolve().parent.parent
 R = 50e-6
 SMALL = dict(nParticles=60, dieRadius=3.0)
 
 
-def params(**kw):
-    return types.SimpleNamespace(**dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False, **kw))
+params = scenes.die_params
 
 
 # --- phases that did not finish ---------------------------------------------------------------------

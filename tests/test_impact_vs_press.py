@@ -10,12 +10,10 @@ from numpy.testing import assert_allclose
 
 from yade_ext.scenarios import die3d
 from yade_ext.scenarios.die3d import equal_density as ed
+import scenes
 
 
-def params(**kw):
-    p = dict(die3d.DEFAULTS, quiet=True, vtkSnapshots=False)
-    p.update(kw)
-    return types.SimpleNamespace(**p)
+params = scenes.die_params
 
 
 # --- specific work ----------------------------------------------------------------------------
