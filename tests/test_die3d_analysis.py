@@ -101,3 +101,21 @@ def test_ejection_force_is_the_peak_push():
 def test_the_energy_balance_series_is_the_error_over_the_scale():
     assert_allclose(analysis.relative_error_series([-2e-9, 0.0, 1e-9], 1e-4), [2e-5, 0.0, 1e-5], rtol=1e-15)
     assert analysis.relative_error_series([0.0], 0.0)[0] == 0.0  # an empty scene's scale divides by 1e-300
+
+
+def test_containment_counts_centres_past_the_die_or_core_and_the_deepest_penetration():
+    """A square die of half-width 1 and a square core of half-width 0.2: particles of radius 0.1 at
+    known distances from the walls; the count of centres outside the powder's section and (R - d) / R."""
+    die = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float)
+    core = 0.2 * die
+    xy = np.array([[0.5, 0.0],    # 0.5 from both: free
+                   [0.95, 0.0],   # 0.05 from the die wall: penetration (0.1 - 0.05) / 0.1 = 0.5
+                   [0.0, 1.02],   # 0.02 past the die wall: outside, (0.1 + 0.02) / 0.1
+                   [0.1, 0.0]])   # inside the core: outside, 0.1 past its face
+    radii = np.full(4, 0.1)
+    n, worst = analysis.containment(xy, radii, die)
+    assert n == 1 and worst == pytest.approx(1.2, rel=1e-12)
+    n, worst = analysis.containment(xy, radii, die, core)
+    assert n == 2 and worst == pytest.approx(2.0, rel=1e-12)
+    n, worst = analysis.containment(xy[:2], radii[:2], die, core)
+    assert n == 0 and worst == pytest.approx(0.5, rel=1e-12)

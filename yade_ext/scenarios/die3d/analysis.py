@@ -124,3 +124,20 @@ def annulus_rings(xy, radii, height, die_profile, core_profile, n_rings):
     # to the first ring, as the volume there is counted in it
     within[0] = 0.0
     return edges, solid / (np.diff(within) * height)
+
+
+def containment(xy, radii, die_profile, core_profile=None):
+    """Whether the particles stayed in the die (issue 21: at D 0.95 a particle squeezed between its
+    neighbours and the wall's facets could pass through them): the number of particle centres outside
+    the powder's cross-section (the die's profile less a core rod's) and the largest penetration of a
+    particle into the die wall or the core, (R - d) / R with d its centre's distance to that boundary
+    (dies.signed_distance: 1 or more means the centre is past it). Punches move axially: radial
+    positions are those of the compact also after an ejection."""
+    from ... import dies
+    xy, radii = np.asarray(xy, dtype=float).reshape(-1, 2), np.asarray(radii, dtype=float)
+    if not len(radii):
+        return 0, 0.0
+    d = dies.signed_distance(xy, die_profile)
+    if core_profile is not None:
+        d = np.minimum(d, -dies.signed_distance(xy, core_profile))
+    return int(np.count_nonzero(d < 0)), float(np.max((radii - d) / radii))

@@ -77,6 +77,7 @@ def summarise(p, h, c, info):
         ring_edges, ring_vol = packing3d.ring_solid_fractions(pos[:, :2], h["radii"], r_out, p.nRings, h["profile"],
                                                               h.get("volume_weights"))
         ring_density = ring_vol / (final["z_upper"] - final["z_lower"])  # radial positions do not change in an ejection
+    outside, penetration = analysis.containment(pos[:, :2], h["radii"], h["profile"], h.get("core_profile"))
     # the recorder's punch, hammer and die-wall force histories (sampleInterval)
     s = h["series"].arrays()
     rec = _recorded(h, s)
@@ -116,7 +117,8 @@ def summarise(p, h, c, info):
         phases=phases, completed=not unfinished, unfinished_phases=list(unfinished),
         max_element_overlap_over_radius=float(max(r.get("element_overlap", 0.0) for r in rows)),
         parameters={k: getattr(p, k) for k in DEFAULTS},
-        largest_overlap_over_radius=float(ov.max()), **_bulk_summary(p), **_tooling_summary(p, h, c), **_clump_summary(h),
+        largest_overlap_over_radius=float(ov.max()), particles_outside_die=outside, largest_die_wall_penetration_over_radius=penetration,
+        **_bulk_summary(p), **_tooling_summary(p, h, c), **_clump_summary(h),
         **({} if Zc is None else dict(clump_neighbours_at_density=at(Zc))),
     )
     series = dict(t=t, density=D, upper_force=F_up, lower_force=F_low, die_force=F_die, pressure=P, max_overlap=ov,
