@@ -26,8 +26,6 @@ Say what else ran on the machine when you quote its numbers.
 """
 import json
 import os
-import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -40,6 +38,7 @@ import numpy as np
 import yade_ext
 from yade import O
 from yade_ext import engines, output, params, runner
+from yade_ext.peers import liggghts
 from yade_ext.scenarios import die3d
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent
@@ -96,7 +95,7 @@ def timed(steps):
 
 def liggghts_frozen(meta, steps):
     """Seconds per step of LIGGGHTS computing the contact forces of the saved packing (not moving)."""
-    if shutil.which("liggghts") is None:
+    if not liggghts.available():
         return None
     pos = [O.bodies[i].state.pos for i in meta["ids"]]
     rad = [O.bodies[i].shape.radius for i in meta["ids"]]
@@ -104,42 +103,9 @@ def liggghts_frozen(meta, steps):
         O.bodies[meta["upper"]].state.pos[2] - O.bodies[meta["upper"]].shape.extents[2]
     R, r_die = meta["radius"], meta["die_radius"]
     with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
-        lo, hi = -1.1 * r_die, 1.1 * r_die
-        lines = ["dense packing from yade_ext bench_contact_loop", "", f"{len(rad)} atoms", "1 atom types",
-                 f"{lo:.9e} {hi:.9e} xlo xhi", f"{lo:.9e} {hi:.9e} ylo yhi", f"{z_low - R:.9e} {z_up + R:.9e} zlo zhi", "", "Atoms", ""]
-        lines += [f"{i + 1} 1 {2 * r:.12e} 2700 {c[0]:.12e} {c[1]:.12e} {c[2]:.12e}" for i, (c, r) in enumerate(zip(pos, rad))]
-        (work / "dense.data").write_text("\n".join(lines) + "\n")
-        (work / "bench.in").write_text(f"""atom_style granular
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-units si
-read_data dense.data
-neighbor {0.5 * R:.6e} bin
-neigh_modify delay 0
-hard_particles yes
-fix m1 all property/global youngsModulus peratomtype 70e9
-fix m2 all property/global poissonsRatio peratomtype 0.3
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.1
-pair_style gran model hertz tangential history
-pair_coeff * *
-fix wbot all wall/gran model hertz tangential history primitive type 1 zplane {z_low:.9e}
-fix wtop all wall/gran model hertz tangential history primitive type 1 zplane {z_up:.9e}
-fix wcyl all wall/gran model hertz tangential history primitive type 1 zcylinder {r_die:.9e} 0.0 0.0
-timestep {O.dt:.9e}
-thermo {steps}
-run 100
-run {steps}
-""")
-        r = subprocess.run(["liggghts", "-in", "bench.in", "-echo", "none", "-log", "none"], cwd=work, capture_output=True, text=True,
-                           env={"PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"})
-        loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", r.stdout)
-        if r.returncode != 0 or len(loops) < 2:
-            raise SystemExit(f"bench_contact_loop: LIGGGHTS failed:\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
-        return float(loops[-1][0]) / steps
+        liggghts.write_input(tmp, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R), integrate=False,
+                             warmup=100, title="bench_contact_loop")
+        return liggghts.loop_time(tmp, steps, len(rad), "bench_contact_loop")[0]
 
 
 def bandwidth():

@@ -128,7 +128,8 @@ def contact_law(omega=None):
 def replace_engines(new_engines, omega=None):
     """Set ``O.engines = new_engines`` keeping the contact history: the new engines' Law2 adopts the
     histories (separated contacts included) kept by the current one. A bare ``O.engines = ...``
-    with a new Law2 starts without the separated contacts' histories (the law warns)."""
+    with a new Law2 starts without the separated contacts' histories (the law warns). New engines
+    without our Law2 (another contact law) take no history."""
     if omega is None:
         from yade import O as omega
     try:
@@ -137,7 +138,10 @@ def replace_engines(new_engines, omega=None):
         old = None
     omega.engines = list(new_engines)
     if old is not None:
-        new = contact_law(omega)
-        if new is not old:
+        try:
+            new = contact_law(omega)
+        except LookupError:  # engines of another law (e.g. Hertz-Mindlin): no history of ours to carry
+            new = None
+        if new is not None and new is not old:
             new.adoptHistory(old)
     return omega.engines

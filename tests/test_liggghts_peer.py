@@ -1,0 +1,51 @@
+"""The LIGGGHTS timing peer's input (yade_ext.peers.liggghts, used by benchmarks/bench_liggghts.py and
+bench_contact_loop.py): the packing it writes is the packing given (no LIGGGHTS needed), and switching
+a scene to another contact law's engines (the benchmarks' Hertz-Mindlin baseline) keeps working."""
+import re
+
+import numpy as np
+from numpy.testing import assert_allclose
+
+from yade_ext import engines
+from yade_ext.peers import liggghts
+
+
+def test_the_data_file_holds_the_packing_and_the_input_its_walls(tmp_path):
+    rng = np.random.default_rng(4)
+    centres = rng.uniform(-1e-4, 1e-4, (25, 3))
+    radii = rng.uniform(4e-5, 6e-5, 25)
+    liggghts.write_input(tmp_path, centres, radii, 1.2e-9, 300, 7.5e-4, 1e-5, 1.3e-3, 2.5e-5, (8e-4, -1e-4, 1.5e-3), integrate=False,
+                         warmup=50)
+    data = (tmp_path / "packing.data").read_text().split("Atoms")[1].split()
+    atoms = np.array(data, dtype=float).reshape(-1, 7)
+    assert_allclose(atoms[:, 0], np.arange(1, 26))
+    assert_allclose(atoms[:, 2], 2 * radii, rtol=1e-12)         # LIGGGHTS reads diameters
+    assert_allclose(atoms[:, 4:], centres, rtol=1e-12, atol=1e-20)
+    text = (tmp_path / "bench.in").read_text()
+    planes = [float(z) for z in re.findall(r"zplane ([0-9.eE+-]+)", text)]
+    assert_allclose(planes, [1e-5, 1.3e-3], rtol=1e-9)
+    assert_allclose(float(re.search(r"zcylinder ([0-9.eE+-]+)", text).group(1)), 7.5e-4, rtol=1e-9)
+    assert "nve/sphere" not in text and re.findall(r"^run (\d+)$", text, re.M) == ["50", "300"]
+    liggghts.write_input(tmp_path, centres, radii, 1.2e-9, 300, 7.5e-4, 1e-5, 1.3e-3, 2.5e-5, (8e-4, -1e-4, 1.5e-3))
+    assert "fix integr all nve/sphere" in (tmp_path / "bench.in").read_text()
+
+
+def test_engines_of_another_law_replace_ours_without_a_history_to_adopt():
+    """replace_engines from our law to Hertz-Mindlin (bench_liggghts's baseline) and back: no error, and
+    the law that comes back starts with no separated history to adopt from Mindlin."""
+    from yade import O, utils
+    from yade_ext import materials, runner
+    O.reset()
+    m = materials.aluminium()
+    O.materials.append(m)
+    O.bodies.append([utils.sphere((0, 0, 0), 5e-5, material=m), utils.sphere((0, 0, 9.9e-5), 5e-5, material=m)])
+    O.engines = engines.standard_engines()
+    O.dt = 1e-9
+    runner.run_steps(2)
+    engines.replace_engines(engines.standard_engines(functors=engines.hertz_mindlin_functors()))
+    runner.run_steps(2)
+    assert any(type(f).__name__ == "Law2_ScGeom_MindlinPhys_Mindlin" for e in O.engines if hasattr(e, "lawDispatcher")
+               for f in e.lawDispatcher.functors)
+    engines.replace_engines(engines.standard_engines())
+    runner.run_steps(2)
+    assert engines.contact_law().countSeparated() == 0

@@ -1,0 +1,75 @@
+"""LIGGGHTS 3.8 (Debian package ``liggghts``) as a timing peer on the 3D die, for
+benchmarks/bench_liggghts.py (the settled fill, integrated) and benchmarks/bench_contact_loop.py (a
+dense packing, frozen): the same packing of Al spheres (E 70 GPa, nu 0.3, density 2700 kg/m^3,
+friction 0.1) between two planes in a cylinder, LIGGGHTS's ``gran model hertz tangential history``
+for the pairs and the walls (its elastic Hertz is not our law: both compute every contact of the
+same packing every step), one process, one thread. LIGGGHTS's "Loop time" of the last run is taken.
+"""
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+EXECUTABLE = "liggghts"
+
+
+def available():
+    """True if the LIGGGHTS executable is on PATH."""
+    return shutil.which(EXECUTABLE) is not None
+
+
+def write_input(work, centres, radii, dt, steps, r_die, z_low, z_up, skin, box, integrate=True, warmup=200, title="yade_ext"):
+    """Write ``work``/packing.data (one atom per sphere: diameter, density 2700, position) and
+    ``work``/bench.in: the planes z = z_low and z_up, the cylinder of radius r_die, a neighbour list
+    of skin ``skin`` [m] (``bin``), ``warmup`` steps then ``steps`` steps of ``dt`` [s]; with
+    ``integrate`` the particles move (``fix nve/sphere``), without it nothing moves and the neighbour
+    list is built once (the cost of the contact forces alone). ``box``: (xy half-width, z_min, z_max)
+    of the simulation box [m]."""
+    work = Path(work)
+    half, z_min, z_max = box
+    lines = [f"LIGGGHTS data file from {title}", "", f"{len(radii)} atoms", "1 atom types",
+             f"{-half:.9e} {half:.9e} xlo xhi", f"{-half:.9e} {half:.9e} ylo yhi", f"{z_min:.9e} {z_max:.9e} zlo zhi", "",
+             "Atoms", ""]
+    lines += [f"{i + 1} 1 {2 * r:.12e} 2700 {c[0]:.12e} {c[1]:.12e} {c[2]:.12e}" for i, (c, r) in enumerate(zip(centres, radii))]
+    (work / "packing.data").write_text("\n".join(lines) + "\n")
+    integration = "fix integr all nve/sphere\n" if integrate else ""
+    (work / "bench.in").write_text(f"""atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+read_data packing.data
+neighbor {skin:.6e} bin
+neigh_modify delay 0
+hard_particles yes
+fix m1 all property/global youngsModulus peratomtype 70e9
+fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.1
+pair_style gran model hertz tangential history
+pair_coeff * *
+fix wbot all wall/gran model hertz tangential history primitive type 1 zplane {z_low:.9e}
+fix wtop all wall/gran model hertz tangential history primitive type 1 zplane {z_up:.9e}
+fix wcyl all wall/gran model hertz tangential history primitive type 1 zcylinder {r_die:.9e} 0.0 0.0
+{integration}timestep {dt:.9e}
+thermo {steps}
+run {warmup}
+run {steps}
+""")
+
+
+def loop_time(work, steps, atoms, who):
+    """Run ``work``/bench.in; returns (seconds per step of the last run, neighbour pairs or None).
+    Stops ``who`` (the calling benchmark's name) with LIGGGHTS's output if it failed, ran another
+    number of steps or lost atoms (a particle that left the box)."""
+    r = subprocess.run([EXECUTABLE, "-in", "bench.in", "-echo", "none", "-log", "none"], cwd=work, capture_output=True, text=True,
+                       env={"PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"})
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", r.stdout)
+    if r.returncode != 0 or len(loops) < 2 or int(loops[-1][1]) != steps:
+        raise SystemExit(f"{who}: LIGGGHTS failed:\n{r.stdout[-3000:]}\n{r.stderr[-2000:]}")
+    t, _, n = loops[-1]
+    if int(n) != atoms:
+        raise SystemExit(f"{who}: LIGGGHTS lost atoms ({n} of {atoms})")
+    neigh = re.findall(r"Total # of neighbors = (\d+)", r.stdout)
+    return float(t) / steps, (int(neigh[-1]) if neigh else None)
