@@ -28,10 +28,7 @@ STATE = output.out_root() / "bench_bulk_die" / f"dense_N{b.nParticles}_{b.densit
 
 
 def make_state():
-    h = die3d.build(p, die3d.fill(p))
-    c = die3d.Compaction(p, h)
-    c.advance("loading", lambda: c.density() >= b.density, p.maxTime, lambda: ("", None, None))
-    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    die3d.pressed(p, b.density)
     STATE.parent.mkdir(parents=True, exist_ok=True)
     O.save(str(STATE))
 

@@ -53,10 +53,7 @@ META = STATE.with_suffix(".json")
 
 
 def make_state():
-    h = die3d.build(p, die3d.fill(p))
-    c = die3d.Compaction(p, h)
-    c.advance("loading", lambda: c.density() >= b.density, p.maxTime, lambda: ("", None, None))
-    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    h, c = die3d.pressed(p, b.density)
     STATE.parent.mkdir(parents=True, exist_ok=True)
     O.save(str(STATE))
     META.write_text(json.dumps(dict(density=c.density(), upper=h["upper"]["flat"], lower=h["lower"]["flat"], ids=[int(i) for i in h["ids"]],

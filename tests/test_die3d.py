@@ -427,3 +427,13 @@ def test_double_acting_compacts_more_uniformly_than_single_acting_at_the_same_en
     assert (single[:, 1] > 0).all()
     assert (np.abs(double[:, 1]) < single[:, 1]).all()
     assert (double[:, 0] < single[:, 0]).all()
+
+
+def test_pressed_reaches_the_density_and_stops_the_punch():
+    """die3d.pressed (the benchmarks' dense states): the compact at or just past the asked density
+    (within one state sample of punch travel) and the upper punch at rest."""
+    from yade import O
+    p = params(nParticles=60, dieRadius=3.0, punchSpeed=5.0, unload=False)
+    h, c = die3d.pressed(p, 0.6)
+    assert 0.6 <= c.density() < 0.62
+    assert O.bodies[h["upper"]["id"]].state.vel.norm() == 0.0

@@ -128,6 +128,6 @@ from .output import VTKSnapshots, summarise  # noqa: F401
 from .parameters import (DEFAULTS, DENSITY_KEYS, DIES, FULL_TABLE, MODES, NOT_RESULTS, PARAMETER_RANGES,  # noqa: F401
                          REFERENCES, TIMESTEP_STUDY, TIMESTEP_STUDY_HIGH_DENSITY, check, state_interval)
 from .phases import _elements_released  # noqa: F401  (tests)
-from .run import PERTURBATION, band_floors, checkpoint, perturbed_run, run, seed_reference  # noqa: F401
+from .run import PERTURBATION, band_floors, checkpoint, perturbed_run, pressed, run, seed_reference  # noqa: F401
 from .sampling import Compaction, Progress  # noqa: F401
 from .scene import build, punch_work  # noqa: F401

@@ -11,6 +11,18 @@ from .sampling import Compaction, Progress
 from .scene import build
 
 
+def pressed(p, density):
+    """The die of ``p`` filled and pressed as it loads (the upper punch at ``p.punchSpeed``) until the
+    compact's relative density reaches ``density``, then the punch stopped: the dense states of the
+    benchmarks. Returns (handles, Compaction)."""
+    from yade import O
+    h = build(p, fill(p))
+    c = Compaction(p, h)
+    c.advance("loading", lambda: c.density() >= density, p.maxTime, lambda: ("", None, None))
+    O.bodies[h["upper"]["id"]].state.vel = (0, 0, 0)
+    return h, c
+
+
 def checkpoint(p, root=None):
     """The run's :class:`yade_ext.checkpoint.Checkpoint` (in ``root``/die_3d/.checkpoints/, root
     the output directory by default), None when ``checkpointInterval`` is 0."""
