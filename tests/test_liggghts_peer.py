@@ -30,22 +30,22 @@ def test_the_data_file_holds_the_packing_and_the_input_its_walls(tmp_path):
     assert "fix integr all nve/sphere" in (tmp_path / "bench.in").read_text()
 
 
-def test_engines_of_another_law_replace_ours_without_a_history_to_adopt():
-    """replace_engines from our law to Hertz-Mindlin (bench_liggghts's baseline) and back: no error, and
-    the law that comes back starts with no separated history to adopt from Mindlin."""
+def test_engines_of_another_law_replace_ours_and_compute_its_contacts():
+    """replace_engines from our law to Hertz-Mindlin before the first step (bench_liggghts's baseline:
+    the scene built with our engines, then switched): no error, the contact gets Mindlin's phys, and it
+    pushes the two overlapping spheres apart along their line of centres."""
     from yade import O, utils
     from yade_ext import materials, runner
     O.reset()
     m = materials.aluminium()
     O.materials.append(m)
-    O.bodies.append([utils.sphere((0, 0, 0), 5e-5, material=m), utils.sphere((0, 0, 9.9e-5), 5e-5, material=m)])
+    a, b = O.bodies.append([utils.sphere((0, 0, 0), 5e-5, material=m), utils.sphere((0, 0, 9.9e-5), 5e-5, material=m)])
     O.engines = engines.standard_engines()
+    engines.replace_engines(engines.standard_engines(functors=engines.hertz_mindlin_functors()))
     O.dt = 1e-9
     runner.run_steps(2)
-    engines.replace_engines(engines.standard_engines(functors=engines.hertz_mindlin_functors()))
-    runner.run_steps(2)
-    assert any(type(f).__name__ == "Law2_ScGeom_MindlinPhys_Mindlin" for e in O.engines if hasattr(e, "lawDispatcher")
-               for f in e.lawDispatcher.functors)
-    engines.replace_engines(engines.standard_engines())
-    runner.run_steps(2)
-    assert engines.contact_law().countSeparated() == 0
+    i = O.interactions[a, b]
+    assert type(i.phys).__name__ == "MindlinPhys"
+    f = O.forces.f(b)
+    assert f[2] > 0 and abs(f[0]) < 1e-12 * f[2] and abs(f[1]) < 1e-12 * f[2]
+    assert O.forces.f(a)[2] == -f[2]
