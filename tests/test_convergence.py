@@ -45,7 +45,8 @@ def test_chaotic_quantities_are_judged_against_twice_their_perturbation_change()
 
 
 def test_the_3d_impact_is_a_case_of_the_study():
-    module, overrides, extract = convergence.cases()["die3d_impact"]
+    module, overrides, extract, driver = convergence.cases()["die3d_impact"]
+    assert driver == "impactVelocity"
     assert module.__name__.endswith("die3d") and overrides["mode"] == "impact"
     summary = dict(max_relative_density=0.7, stroke_relative_densities=[0.69, 0.71], final_relative_density=0.68,
                    max_upper_punch_pressure_Pa=9e7, springback=0.02)
@@ -56,7 +57,8 @@ def test_the_3d_impact_is_a_case_of_the_study():
 def test_the_high_density_die_is_a_case_driven_by_its_punch_speed(monkeypatch):
     """The quasi-static die to 0.95 (issue 21) is a case: its quantities are read from a summary, and
     the sensitivity run perturbs the punch speed that drives it (an impact velocity would change nothing)."""
-    module, overrides, extract = convergence.cases()["die3d_high_density"]
+    module, overrides, extract, driver = convergence.cases()["die3d_high_density"]
+    assert driver == "punchSpeed"
     assert overrides["mode"] == "quasistatic" and overrides["targetDensity"] == 0.95 and overrides["highDensity"] == "bulk"
     summary = dict(pressure_at_density_Pa={"0.85": 4e8, "0.90": 1e9, "0.95": 2e9}, final_relative_density=0.86, springback=0.1,
                    largest_overlap_over_radius=0.7, bulk_confined_fraction=0.98)
@@ -74,3 +76,11 @@ def test_the_high_density_die_is_a_case_driven_by_its_punch_speed(monkeypatch):
     (v0, u0, f0), (v1, u1, f1) = seen
     assert f0 == f1 == 0.02 and u1 == u0
     assert v1 == pytest.approx(v0 * (1 + convergence.PERTURBATION), rel=1e-15) and v1 != v0
+
+
+def test_every_case_perturbs_a_parameter_of_its_scenario():
+    """The sensitivity run changes the case's driving parameter: one its scenario has and is not zero
+    (a misspelt or absent one would perturb nothing and report every quantity deterministic)."""
+    for name, (module, overrides, _, driver) in convergence.cases().items():
+        value = dict(module.DEFAULTS, **overrides).get(driver)
+        assert value not in (None, 0), (name, driver)

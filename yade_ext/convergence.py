@@ -26,21 +26,24 @@ def _namespace(module, **kw):
 
 
 def cases():
-    """{name: (module, parameter overrides, function(summary) -> {quantity: value})}. A 3D impact is
-    included when the die3d scenario is present (its 'study' parameters, see the module)."""
+    """{name: (module, parameter overrides, function(summary) -> {quantity: value}, the parameter that
+    drives the run, which the sensitivity run perturbs)}. The 3D cases are included when the die3d
+    scenario is present (its 'study' parameters, see the module)."""
     from .scenarios import assembly2d, chain, piston_die
     out = {
         "chain_paperA": (chain, dict(), lambda s: {
             "shock_speed_first_pass": s["shock_speed_first_pass_m_s"], "shock_speed_first_cycle": s["shock_speed_first_cycle_m_s"],
             "total_final_deformation": float(np.sum(s["final_particle_deformation_m"])),
-            "final_loading_element_velocity": s["final_loading_element_velocity_m_s"]}),
+            "final_loading_element_velocity": s["final_loading_element_velocity_m_s"]}, "impactVelocity"),
         "piston_die_D": (piston_die, dict(case="D"), lambda s: dict(
             {f"first_impact_velocity_{e}": v for e, v in s["first_impact_velocities_m_s"].items()}, SPD=s["SPD_m"],
-            final_hammer_velocity=s["final_hammer_velocity_m_s"])),
+            final_hammer_velocity=s["final_hammer_velocity_m_s"]), "hammerVelocity"),
         "hex": (assembly2d, dict(case="hex", vtkInterval=0.0), lambda s: {
-            "final_compact_deformation": s["final_compact_deformation_m"], "compact_deformation_P3": s["points"]["P3"]["compact_deformation_m"]}),
+            "final_compact_deformation": s["final_compact_deformation_m"], "compact_deformation_P3": s["points"]["P3"]["compact_deformation_m"]},
+            "impactVelocity"),
         "random": (assembly2d, dict(case="random", vtkInterval=0.0), lambda s: {
-            "final_compact_deformation": s["final_compact_deformation_m"], "compact_deformation_P3": s["points"]["P3"]["compact_deformation_m"]}),
+            "final_compact_deformation": s["final_compact_deformation_m"], "compact_deformation_P3": s["points"]["P3"]["compact_deformation_m"]},
+            "impactVelocity"),
     }
     try:
         from .scenarios import die3d
@@ -48,23 +51,21 @@ def cases():
         die3d = None
     if die3d is not None and hasattr(die3d, "TIMESTEP_STUDY"):
         overrides, extract = die3d.TIMESTEP_STUDY
-        out["die3d_impact"] = (die3d, overrides, extract)
+        out["die3d_impact"] = (die3d, overrides, extract, "impactVelocity")
     if die3d is not None and hasattr(die3d, "TIMESTEP_STUDY_HIGH_DENSITY"):
         overrides, extract = die3d.TIMESTEP_STUDY_HIGH_DENSITY
-        out["die3d_high_density"] = (die3d, overrides, extract)
+        out["die3d_high_density"] = (die3d, overrides, extract, "punchSpeed")  # quasi-static: driven by its punch
     return out
 
 
 def run_case(name, factor, perturb=False):
     """One run; returns dict(quantities, energy_balance_rel_error, steps, wall_clock_s) or
-    dict(refused=message) when the factor exceeds the stability limit. ``perturb``: the impact
-    velocity (a quasi-static die: the punch speed) times (1 + PERTURBATION)."""
-    module, overrides, extract = cases()[name]
+    dict(refused=message) when the factor exceeds the stability limit. ``perturb``: the case's driving
+    parameter (an impact velocity, a quasi-static die's punch speed) times (1 + PERTURBATION)."""
+    module, overrides, extract, driver = cases()[name]
     p = _namespace(module, timestepFactor=factor, **overrides)
     if perturb:
-        # what drives the run: a quasi-static die is driven by its punch's speed, the others by an impact
-        key = "punchSpeed" if getattr(p, "mode", None) == "quasistatic" else next(k for k in ("impactVelocity", "hammerVelocity") if hasattr(p, k))
-        setattr(p, key, getattr(p, key) * (1 + PERTURBATION))
+        setattr(p, driver, getattr(p, driver) * (1 + PERTURBATION))
     try:
         result = module.run(p)
     except ValueError as e:

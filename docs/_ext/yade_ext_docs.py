@@ -275,7 +275,7 @@ class TimestepCases(Directive):
         from yade_ext import convergence
         rows = [".. list-table::", "   :header-rows: 1", "   :widths: 18 32 50", "",
                 "   * - case", "     - scenario module", "     - parameters changed from its DEFAULTS"]
-        for name, (module, overrides, _) in convergence.cases().items():
+        for name, (module, overrides, *_) in convergence.cases().items():
             ov = ", ".join(f"{k}={v!r}" for k, v in overrides.items()) or "(none)"
             rows += [f"   * - ``{name}``", f"     - :mod:`{module.__name__}`", f"     - {_literal(ov)}"]
         container = nodes.container()
