@@ -71,7 +71,7 @@ bool BulkResponse::anyBulkMaterial() const
 }
 
 // The contacts whose sides take part: for each, the plane of each bulk sphere's side.
-void BulkResponse::gather()
+void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* law)
 {
 	const size_t nb = scene->bodies->size();
 	sides.clear();
@@ -86,34 +86,32 @@ void BulkResponse::gather()
 		bodyMaterial[id] = bulkMaterial(*b);
 		bodyRadius[id]   = sphereRadius(*b);
 	}
-	// this step's contacts of the container: as the law recorded them (in the container's order), or by a walk
-	Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* law = lawOf(*scene);
+	// one contact with its bulk sides (none when neither body has the option)
+	const auto take = [&](ElastoPlasticAdhesivePhys* phys, long pair, Body::id_t id1, Body::id_t id2, Real h, Real contactRadius,
+	                      const Vector3r& normal, const Vector3r& contactPoint) {
+		if (static_cast<size_t>(std::max(id1, id2)) >= nb) return;
+		const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id1], bodyMaterial[id2] };
+		if (!m[0] && !m[1]) return;
+		const Real R[2] = { bodyRadius[id1], bodyRadius[id2] };
+		Contact    c    = { phys, pair, { id1, id2 }, { -1, -1 }, { R[0] == 0, R[1] == 0 }, normal, contactPoint };
+		addSides(c, m, R, h, contactRadius);
+	};
+	// this step's contacts of the container: as the law recorded them (in the container's order; the law
+	// has set the bulk force of each to 0), or by a walk
 	lawRecorded = !scanContainer && law && law->bulkEntriesOf(scene->iter, entries);
 	if (lawRecorded) {
-		for (const auto& e : entries) {
-			const Body::id_t id[2] = { e.id1, e.id2 };
-			if (static_cast<size_t>(std::max(id[0], id[1])) >= nb) continue;
-			const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
-			if (!m[0] && !m[1]) continue; // no bulk side (the law has set its bulk force to 0)
-			const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
-			Contact    c    = { e.phys, -1, { id[0], id[1] }, { -1, -1 }, { R[0] == 0, R[1] == 0 }, e.normal, e.contactPoint };
-			addSides(c, m, R, e.overlap, e.contactRadius);
+		for (const auto& e : entries)
+			take(e.phys, -1, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, e.contactPoint);
+	} else
+		for (const auto& I : *scene->interactions) {
+			if (!I->isReal()) continue;
+			auto* phys = asClass<ElastoPlasticAdhesivePhys>(I->phys.get());
+			if (!phys) continue;
+			phys->bulkForce = phys->bulkStiffness = 0;
+			const auto* geom = asClass<const ScGeom>(I->geom.get());
+			if (!geom || !phys->valid) continue;
+			take(phys, -1, I->getId1(), I->getId2(), geom->penetrationDepth, phys->contactRadius, geom->normal, geom->contactPoint);
 		}
-	} else for (const auto& I : *scene->interactions) {
-		if (!I->isReal()) continue;
-		const Body::id_t id[2] = { I->getId1(), I->getId2() };
-		if (static_cast<size_t>(std::max(id[0], id[1])) >= nb) continue;
-		auto* phys = asClass<ElastoPlasticAdhesivePhys>(I->phys.get());
-		if (!phys) continue;
-		phys->bulkForce = phys->bulkStiffness = 0;
-		const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
-		if (!m[0] && !m[1]) continue; // no bulk side
-		const auto* geom = asClass<const ScGeom>(I->geom.get());
-		if (!geom || !phys->valid) continue;
-		const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
-		Contact    c    = { phys, -1, { id[0], id[1] }, { -1, -1 }, { R[0] == 0, R[1] == 0 }, geom->normal, geom->contactPoint };
-		addSides(c, m, R, geom->penetrationDepth, phys->contactRadius);
-	}
 	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each)
 	if (auto* loop = SphereContactLoop::mutableOf(*scene)) {
 		const auto& pairs   = loop->pairs();
@@ -122,13 +120,8 @@ void BulkResponse::gather()
 			auto& r         = records[k];
 			r.bulkForce     = 0;
 			r.bulkStiffness = 0;
-			if (!pairs[k].active || !pairs[k].valid) continue;
-			const Body::id_t                id[2] = { pairs[k].id1, pairs[k].id2 };
-			const ElastoPlasticAdhesiveMat* m[2]  = { bodyMaterial[id[0]], bodyMaterial[id[1]] };
-			if (!m[0] && !m[1]) continue;
-			const Real R[2] = { bodyRadius[id[0]], bodyRadius[id[1]] };
-			Contact    c    = { nullptr, long(k), { id[0], id[1] }, { -1, -1 }, { false, false }, r.normal, r.contactPoint };
-			addSides(c, m, R, r.v.overlap, r.v.contactRadius);
+			if (pairs[k].active && pairs[k].valid)
+				take(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, r.contactPoint);
 		}
 	}
 	indexSides(nb);
@@ -310,7 +303,8 @@ void BulkResponse::action()
 		if (dynamic_cast<const InteractionLoop*>(e.get())) loopBefore = true;
 	}
 	if (!loopBefore) throw std::invalid_argument("BulkResponse must come after InteractionLoop in O.engines (it needs this step's overlaps)");
-	gather();
+	auto* law = lawOf(*scene); // records the contacts for gather (armed below for the next step)
+	gather(law);
 	updateParticles();
 	applyForces();
 	// sums in body order (reproducible whatever the threads)
@@ -334,7 +328,7 @@ void BulkResponse::action()
 	nCapped       = nCap;
 	if (scene->trackEnergy) scene->energy->add(U, "bulkStored", energyIx, /*reset every step*/ true);
 	// the law records the next step's contacts for gather
-	if (auto* law = lawOf(*scene)) {
+	if (law) {
 #ifdef YADE_OPENMP
 		law->armBulkRecording(scene->iter, omp_get_max_threads());
 #else

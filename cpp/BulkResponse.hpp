@@ -75,7 +75,7 @@ class BulkResponse : public GlobalEngine {
 	std::vector<Real>                    bodyRadius;   // per body: its sphere radius, 0 if not a sphere (this step)
 	int                                  energyIx = -1;
 	bool                                 anyBulkMaterial() const;
-	void                                 gather();
+	void                                 gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* law);
 	void                                 addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius);
 	void                                 indexSides(size_t nb);
 	static Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* lawOf(const Scene& scene);
