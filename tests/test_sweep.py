@@ -1,4 +1,4 @@
-"""yade-sweep (yade_ext/sweep.py, bin/yade-sweep): yade-batch tables on a local Dask cluster.
+"""yade-sweep (yade_ext/sweep/, bin/yade-sweep): yade-batch tables on a local Dask cluster.
 
 The sweeps run bin/yade-sweep as a user would (local cluster of 2 workers, 127.0.0.1 only) on tiny
 1D chains (6 particles, stopped at 20 µs: ~1 s of YADE each)."""
