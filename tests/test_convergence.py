@@ -59,7 +59,12 @@ def test_the_high_density_die_is_a_case_driven_by_its_punch_speed(monkeypatch):
     the sensitivity run perturbs the punch speed that drives it (an impact velocity would change nothing)."""
     module, overrides, extract, driver = convergence.cases()["die3d_high_density"]
     assert driver == "punchSpeed"
-    assert overrides["mode"] == "quasistatic" and overrides["targetDensity"] == 0.95 and overrides["highDensity"] == "bulk"
+    # the row qs_hd_small of the table, as the table holds it (overrides: what it sets apart from the
+    # defaults): its parameters but the factor, which the study sets
+    run_params = dict(module.DEFAULTS, **overrides)
+    assert run_params["mode"] == "quasistatic" and run_params["targetDensity"] == 0.95 and run_params["highDensity"] == "bulk"
+    assert run_params["nParticles"] == 300 and run_params["dieRadius"] == 5.0 and run_params["unload"] is True
+    assert "timestepFactor" not in overrides and overrides["quiet"] is True
     summary = dict(pressure_at_density_Pa={"0.85": 4e8, "0.90": 1e9, "0.95": 2e9}, final_relative_density=0.86, springback=0.1,
                    largest_overlap_over_radius=0.7, bulk_confined_fraction=0.98)
     assert extract(summary) == {"pressure_at_0.85": 4e8, "pressure_at_0.90": 1e9, "pressure_at_0.95": 2e9, "final_relative_density": 0.86,
@@ -76,6 +81,12 @@ def test_the_high_density_die_is_a_case_driven_by_its_punch_speed(monkeypatch):
     (v0, u0, f0), (v1, u1, f1) = seen
     assert f0 == f1 == 0.02 and u1 == u0
     assert v1 == pytest.approx(v0 * (1 + convergence.PERTURBATION), rel=1e-15) and v1 != v0
+
+
+def test_a_case_naming_a_row_the_table_lacks_is_an_error_naming_it():
+    from yade_ext.scenarios import die3d
+    with pytest.raises(ValueError, match="no row 'qs_hd_smal'"):
+        convergence.row_overrides(die3d, "die_3d_high_density.table", "qs_hd_smal")
 
 
 def test_every_case_perturbs_a_parameter_of_its_scenario():

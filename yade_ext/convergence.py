@@ -25,10 +25,12 @@ def _namespace(module, **kw):
     return types.SimpleNamespace(description="timestep_study", **dict(module.DEFAULTS, **kw))
 
 
-def cases():
+def cases(read_tables=True):
     """{name: (module, parameter overrides, function(summary) -> {quantity: value}, the parameter that
     drives the run, which the sensitivity run perturbs)}. The 3D cases are included when the die3d
-    scenario is present (its 'study' parameters, see the module)."""
+    scenario is present (its 'study' parameters, see the module). A case may run a row of a table
+    (:func:`table_row_cases`): its overrides are then the row's, read with YADE's reader, unless
+    ``read_tables`` is false (the documentation, built without YADE, names the row instead)."""
     from .scenarios import assembly2d, chain, piston_die
     out = {
         "chain_paperA": (chain, dict(), lambda s: {
@@ -53,9 +55,34 @@ def cases():
         overrides, extract = die3d.TIMESTEP_STUDY
         out["die3d_impact"] = (die3d, overrides, extract, "impactVelocity")
     if die3d is not None and hasattr(die3d, "TIMESTEP_STUDY_HIGH_DENSITY"):
-        overrides, extract = die3d.TIMESTEP_STUDY_HIGH_DENSITY
+        (table, row), extra, extract = die3d.TIMESTEP_STUDY_HIGH_DENSITY
+        overrides = dict(row_overrides(die3d, table, row) if read_tables else {}, **extra)
         out["die3d_high_density"] = (die3d, overrides, extract, "punchSpeed")  # quasi-static: driven by its punch
     return out
+
+
+def table_row_cases():
+    """{case name: (table, row description)} of the cases that run a row of ``scripts/tables/``."""
+    try:
+        from .scenarios import die3d
+    except ImportError:
+        return {}
+    study = getattr(die3d, "TIMESTEP_STUDY_HIGH_DENSITY", None)
+    return {"die3d_high_density": study[0]} if study else {}
+
+
+def row_overrides(module, table, description):
+    """The parameters that row ``description`` of ``scripts/tables/<table>`` sets apart from the
+    module's DEFAULTS, but its time-step factor (the study's to set)."""
+    from pathlib import Path
+
+    from . import params
+    path = Path(__file__).resolve().parent.parent / "scripts" / "tables" / table
+    rows = params.table_rows(path, module.DEFAULTS)
+    if description not in rows:
+        raise ValueError(f"{path}: no row {description!r} (rows: {', '.join(rows)})")
+    defaults = dict(module.DEFAULTS)
+    return {k: v for k, v in vars(rows[description]).items() if k in defaults and k != "timestepFactor" and v != defaults[k]}
 
 
 def run_case(name, factor, perturb=False):

@@ -275,8 +275,12 @@ class TimestepCases(Directive):
         from yade_ext import convergence
         rows = [".. list-table::", "   :header-rows: 1", "   :widths: 18 32 50", "",
                 "   * - case", "     - scenario module", "     - parameters changed from its DEFAULTS"]
-        for name, (module, overrides, *_) in convergence.cases().items():
+        table_rows = convergence.table_row_cases()
+        for name, (module, overrides, *_) in convergence.cases(read_tables=False).items():
             ov = ", ".join(f"{k}={v!r}" for k, v in overrides.items()) or "(none)"
+            if name in table_rows:  # its parameters are a table row's (read with YADE's reader when the study runs)
+                table, row = table_rows[name]
+                ov = f"the row {row} of scripts/tables/{table}; {ov}"
             rows += [f"   * - ``{name}``", f"     - :mod:`{module.__name__}`", f"     - {_literal(ov)}"]
         container = nodes.container()
         self.state.nested_parse(StringList(rows, source="convergence"), self.content_offset, container)

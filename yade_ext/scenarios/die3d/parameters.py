@@ -279,12 +279,12 @@ TIMESTEP_STUDY = (
 
 #: The high-density case of the time-step study (issue 21): the row ``qs_hd_small`` of
 #: die_3d_high_density.table (300 particles in a 5 R cylinder pressed quasi-statically at 1 m/s to
-#: D = 0.95 with the bulk response, then unloaded): the pressure at 0.85, 0.90 and 0.95, the unloaded
-#: density, the springback, the largest overlap and the confined fraction. The bulk stiffness enters
-#: the stability check, so a factor may be refused here that the pairwise law allows.
+#: D = 0.95 with the bulk response, then unloaded), read from the table when the study runs (the row's
+#: parameters in one place; the study sets the factor): the pressure at 0.85, 0.90 and 0.95, the
+#: unloaded density, the springback, the largest overlap and the confined fraction. The bulk stiffness
+#: enters the stability check, so a factor may be refused here that the pairwise law allows.
 TIMESTEP_STUDY_HIGH_DENSITY = (
-    dict(mode="quasistatic", nParticles=300, dieRadius=5.0, targetDensity=0.95, highDensity="bulk", unload=True, eject=False,
-         maxTime=3e-3, quiet=True, vtkSnapshots=False),
+    ("die_3d_high_density.table", "qs_hd_small"), dict(quiet=True, vtkSnapshots=False),
     lambda s: dict({f"pressure_at_{d}": s["pressure_at_density_Pa"].get(d) for d in ("0.85", "0.90", "0.95")},
                    final_relative_density=s["final_relative_density"], springback=s["springback"],
                    largest_overlap_over_radius=s["largest_overlap_over_radius"],
