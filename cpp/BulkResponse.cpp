@@ -112,16 +112,24 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 			if (!geom || !phys->valid) continue;
 			take(phys, -1, I->getId1(), I->getId2(), geom->penetrationDepth, phys->contactRadius, geom->normal, geom->contactPoint);
 		}
-	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each)
+	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each): as the
+	// loop recorded them (in its pairs' order; it has set their bulk force to 0), or by a walk of its records.
+	// A sphere pair's contact point is not needed (only a flat body takes a torque).
 	if (auto* loop = SphereContactLoop::mutableOf(*scene)) {
-		const auto& pairs   = loop->pairs();
-		auto&       records = loop->mutableRecords();
-		for (size_t k = 0; k < pairs.size(); ++k) {
-			auto& r         = records[k];
-			r.bulkForce     = 0;
-			r.bulkStiffness = 0;
-			if (pairs[k].active && pairs[k].valid)
-				take(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, r.contactPoint);
+		if (!scanContainer && loop->bulkEntriesOf(scene->iter, loopEntries)) {
+			for (const auto& e : loopEntries)
+				take(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, Vector3r::Zero());
+		} else {
+			lawRecorded         = false;
+			const auto& pairs   = loop->pairs();
+			auto&       records = loop->mutableRecords();
+			for (size_t k = 0; k < pairs.size(); ++k) {
+				auto& r         = records[k];
+				r.bulkForce     = 0;
+				r.bulkStiffness = 0;
+				if (pairs[k].active && pairs[k].valid)
+					take(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, Vector3r::Zero());
+			}
 		}
 	}
 	indexSides(nb);
@@ -216,11 +224,12 @@ void BulkResponse::updateParticles()
 			lawArea += sides[sideOfBody[j]].lawArea;
 		const Real V   = 4 * pi * R * R * R / 3;
 		Real       rho = apparentRadius[id];
+		::epa::bulk::ParticleGeometry<Real> g;
 		if (!activated[id]) {
 			bool capped = false;
 			rho         = ::epa::bulk::apparentRadius(V, rho, growthLimit * R, t, size_t(n), &capped);
 			apparentRadius[id] = rho;
-			const auto g       = ::epa::bulk::particleGeometry(rho, t, size_t(n));
+			g                  = ::epa::bulk::particleGeometry(rho, t, size_t(n)); // at the final rho: also the state below
 			if (capped || ::epa::bulk::freeSurfaceRatio(g.freeArea, lawArea) < m->psiB) {
 				activated[id] = 1;
 				// the strain counts from here: V after an exact growth; less if no radius could hold V
@@ -228,8 +237,8 @@ void BulkResponse::updateParticles()
 				referenceVolume[id] = std::min(V, g.volume);
 				capped_[id]         = capped;
 			}
-		}
-		const auto g             = ::epa::bulk::particleGeometry(rho, t, size_t(n));
+		} else
+			g = ::epa::bulk::particleGeometry(rho, t, size_t(n));
 		freeSurfaceRatio[id]     = ::epa::bulk::freeSurfaceRatio(g.freeArea, lawArea);
 		geometricVolume[id]      = g.volume;
 		volumetricStrain[id]     = activated[id] ? ::epa::bulk::volumetricStrain(g.volume, referenceVolume[id]) : Real(0);
@@ -246,13 +255,13 @@ void BulkResponse::updateParticles()
 	}
 }
 
+// Each contact's bulk force, summed per body in the contacts' order (one addForce per body instead of
+// two per contact: those were a fifth of the option's cost in the die).
 void BulkResponse::applyForces()
 {
 	const long         nc   = static_cast<long>(contacts.size());
 	SphereContactLoop* loop = SphereContactLoop::mutableOf(*scene);
-#ifdef YADE_OPENMP
-#pragma omp parallel for schedule(static)
-#endif
+	bodyForce.assign(bodyMaterial.size(), Vector3r::Zero());
 	for (long ic = 0; ic < nc; ++ic) {
 		const Contact& c = contacts[ic];
 		Real           F = 0, k = 0;
@@ -272,8 +281,8 @@ void BulkResponse::applyForces()
 		}
 		if (F == 0) continue;
 		const Vector3r f = F * c.normal; // on body 2, away from body 1
-		scene->forces.addForce(c.id[1], f);
-		scene->forces.addForce(c.id[0], -f);
+		bodyForce[c.id[1]] += f;
+		bodyForce[c.id[0]] -= f;
 		// a sphere's force is central; a flat body takes the torque of the force at the contact point
 		for (int j = 0; j < 2; ++j) {
 			if (!c.flat[j]) continue;
@@ -281,6 +290,8 @@ void BulkResponse::applyForces()
 			scene->forces.addTorque(c.id[j], arm.cross(j == 0 ? Vector3r(-f) : f));
 		}
 	}
+	for (size_t id = 0; id < bodyForce.size(); ++id)
+		if (bodyForce[id] != Vector3r::Zero()) scene->forces.addForce(Body::id_t(id), bodyForce[id]);
 }
 
 Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* BulkResponse::lawOf(const Scene& scene)
@@ -327,7 +338,7 @@ void BulkResponse::action()
 	nParticles    = nPart;
 	nCapped       = nCap;
 	if (scene->trackEnergy) scene->energy->add(U, "bulkStored", energyIx, /*reset every step*/ true);
-	// the law records the next step's contacts for gather
+	// the law and the loop record the next step's contacts for gather
 	if (law) {
 #ifdef YADE_OPENMP
 		law->armBulkRecording(scene->iter, omp_get_max_threads());
@@ -335,6 +346,7 @@ void BulkResponse::action()
 		law->armBulkRecording(scene->iter, 1);
 #endif
 	}
+	if (auto* loop = SphereContactLoop::mutableOf(*scene)) loop->armBulkRecording(scene->iter);
 	for (const Real p : pressure) {
 		if (!std::isfinite(p)) {
 			std::ostringstream o;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "ElastoPlasticAdhesive.hpp"
+#include "SphereContactLoop.hpp"
 #include <core/Body.hpp>
 #include <core/GlobalEngine.hpp>
 #include <boost/weak_ptr.hpp>
@@ -67,6 +68,8 @@ class BulkResponse : public GlobalEngine {
 	std::vector<Real>                    sideHeight;
 	std::vector<int>                     scratch;     // indexSides' next free place per body
 	std::vector<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::BulkEntry> entries;     // this step's contacts as the law recorded them
+	std::vector<SphereContactLoop::BulkEntry> loopEntries; // this step's particle pairs as SphereContactLoop recorded them
+	std::vector<Vector3r>                bodyForce;   // applyForces: the bulk force on each body id
 	std::vector<boost::weak_ptr<Body>>   owner;       // the body each state belongs to (not saved: re-bound after O.load)
 	std::vector<const Body*>             ownerBody;   // owner's address, to check it without locking the weak pointer
 	std::vector<char>                    bound;       // owner[id] has been set since the last O.load
@@ -103,8 +106,8 @@ public:
 		((int,nActivated,0,Attr::readonly,"Number of confined particles at the last step."))
 		((int,nCapped,0,Attr::readonly,"Number of particles confined because no apparent radius below :yref:`growthLimit<BulkResponse.growthLimit>` $R$ (or the peak of the disjoint-cap volume) could hold their volume: the model's geometry is then outside its validity for them (their strain counts from the volume they had)."))
 		((int,nParticles,0,Attr::readonly,"Number of particles with the bulk option at the last step."))
-		((bool,scanContainer,false,,"Find the contacts by walking the interaction container every step instead of taking those the law recorded while it processed them (the same contacts in the same order, hence the same result; the walk is slower: for tests)."))
-		((bool,lawRecorded,false,(Attr::readonly|Attr::noSave),"The last step took its contacts from the law's record (false: it walked the container: the first step, after O.load or a change of O.engines, or with scanContainer)."))
+		((bool,scanContainer,false,,"Find the contacts by walking the interaction container (and SphereContactLoop's pairs) every step instead of taking those the law (and the loop) recorded while it processed them (the same contacts in the same order, hence the same result; the walk is slower: for tests)."))
+		((bool,lawRecorded,false,(Attr::readonly|Attr::noSave),"The last step took its contacts from the records the law and :yref:`SphereContactLoop` kept in their passes (false: it walked the interaction container and the loop's pairs: the first step, after O.load or a change of O.engines, or with scanContainer)."))
 		,
 		/*ctor*/,
 		.def("psi",&BulkResponse::psiList,"Free-surface ratio per body id (list).")

@@ -230,6 +230,9 @@ void SphereContactLoop::action()
 	const size_t nP       = particleIds.size();
 	threadForce.resize(nThreads);
 	threadTorque.resize(nThreads);
+	const bool recordBulk = bulkArmedAt + 1 == scene->iter;
+	if (recordBulk) bulkEntries.resize(nThreads);
+	bulkRecordedAt = -2;
 	std::vector<Real> eElastic(nThreads, 0), ePlastic(nThreads, 0), eAdhesion(nThreads, 0), eFriction(nThreads, 0);
 	std::vector<int>  contactsOf(nThreads, 0);
 	const long        nPairs = long(pairList.size());
@@ -247,6 +250,8 @@ void SphereContactLoop::action()
 		std::vector<Vector3r>& T = threadTorque[t];
 		F.assign(nP, Vector3r::Zero());
 		T.assign(nP, Vector3r::Zero());
+		std::vector<BulkEntry>* bulkOut = recordBulk ? &bulkEntries[t] : nullptr;
+		if (bulkOut) bulkOut->clear();
 		// contiguous blocks of the Morton-ordered pairs: each thread a region of the packing
 		const long k0 = nPairs * t / nThreads, k1 = nPairs * (t + 1) / nThreads;
 		Real       sElastic = 0, sPlastic = 0, sAdhesion = 0, sFriction = 0;
@@ -328,8 +333,13 @@ void SphereContactLoop::action()
 			}
 			if (status == epa::StepStatus::Opened) {
 				p.active = false; // the history stays in the record
+				if (bulkOut) r.bulkForce = r.bulkStiffness = 0;
 				--contacts;
 				continue;
+			}
+			if (bulkOut) { // BulkResponse sets them for the contacts with a bulk side (this step's friction has used them)
+				bulkOut->push_back({ k, p.id1, p.id2, h, r.v.contactRadius, n });
+				r.bulkForce = r.bulkStiffness = 0;
 			}
 			// LawFunctor::applyForceAtContactPoint, into this thread's buffer
 			const Vector3r f = -(r.v.normalForce * n) - r.v.shearForce;
@@ -360,6 +370,10 @@ void SphereContactLoop::action()
 	contactCount = 0;
 	for (int t = 0; t < nThreads; ++t)
 		contactCount += contactsOf[t];
+	if (recordBulk) {
+		bulkEntries.resize(nThreads); // the blocks of this step's threads, in pair order
+		bulkRecordedAt = scene->iter;
+	}
 	if (track) {
 		Real sE = 0, sP = 0, sA = 0, sF = 0;
 		for (int t = 0; t < nThreads; ++t) {
@@ -373,6 +387,15 @@ void SphereContactLoop::action()
 		if (sA != 0) scene->energy->add(sA, adhesionWorkName, adhesionIx, false);
 		if (sF != 0) scene->energy->add(sF, frictionDissipationName, frictionIx, false);
 	}
+}
+
+bool SphereContactLoop::bulkEntriesOf(long iter, std::vector<BulkEntry>& out) const
+{
+	out.clear();
+	if (bulkRecordedAt != iter) return false;
+	for (const auto& block : bulkEntries)
+		out.insert(out.end(), block.begin(), block.end());
+	return true;
 }
 
 } // namespace yade

@@ -108,6 +108,21 @@ public:
 	static SphereContactLoop* mutableOf(Scene& scene) { return const_cast<SphereContactLoop*>(of(scene)); }
 	std::vector<Record>&          mutableRecords() { return pairRecords; }
 
+	//! What BulkResponse needs of a particle contact of this step, recorded in the loop's pass while the
+	//! pair's record is in cache (as the Law2's BulkEntry for the container's contacts): without it
+	//! BulkResponse streamed every record twice more per step (its geometry, then a reset of its bulk force).
+	struct BulkEntry {
+		long       pair; // index in pairs() and records()
+		Body::id_t id1, id2;
+		Real       overlap, contactRadius;
+		Vector3r   normal;
+	};
+	//! BulkResponse, after its step iter: record the contacts of step iter + 1 (and zero their bulk force
+	//! and stiffness once the step's friction has used them, as the Law2 does).
+	void armBulkRecording(long iter) { bulkArmedAt = iter; }
+	//! The contacts recorded in step iter in the pair list's order, if that step was recorded; else false.
+	bool bulkEntriesOf(long iter, std::vector<BulkEntry>& out) const;
+
 	boost::python::dict contacts() const;
 	int                 countSeparated() const;
 
@@ -153,6 +168,9 @@ private:
 	std::unordered_map<long long, Parked> parked;
 	// per-thread force and torque buffers
 	std::vector<std::vector<Vector3r>> threadForce, threadTorque;
+	// per-thread contacts for BulkResponse (armBulkRecording): the threads' blocks of pairs in order
+	std::vector<std::vector<BulkEntry>> bulkEntries;
+	long                                bulkArmedAt = -2, bulkRecordedAt = -2;
 	shared_ptr<Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys> ip2;
 	Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive*                              law = nullptr;
 	Collider*                                                                                   collider = nullptr;

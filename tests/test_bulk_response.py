@@ -310,3 +310,34 @@ def test_contacts_recorded_by_the_law_give_the_walk_through_the_container():
         assert recorded == walked
     else:
         assert_allclose(np.array(recorded), np.array(walked), rtol=0, atol=1e-9 * R)
+
+
+def _pressed_cluster_with_own_loop(scan):
+    """The cluster on SphereContactLoop pressed step by step as above; BulkResponse walks the loop's
+    pairs and the container (scan) or takes what the loop and the law recorded in their passes.
+    Returns the forces on every body, the bulk forces of the loop's contacts and the engine."""
+    from yade import O
+    _, ids, wid, x0, z0 = _cluster(contact_loop="own")
+    _bulk_engine().scanContainer = scan
+    for n in range(1, 61):
+        s = 1 - 0.0035 * n
+        _place(ids, wid, x0 * s, z0 * s)
+        O.step()
+    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
+    forces = [tuple(O.forces.f(i)) + tuple(O.forces.t(i)) for i in ids + [wid]]
+    return forces, loop.contacts()["bulkForce"], _bulk_engine()
+
+
+def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs():
+    """In the die the particle pairs are SphereContactLoop's: it records, in its pass, what BulkResponse
+    needs of each contact (and zeroes the contact's bulk force once its friction has used it), as the
+    law does for the container's. The forces on every body and each contact's bulk force must equal, to
+    the last bit, those of the walk through the loop's pairs, with confined and free particles."""
+    walked, bulk_walked, eng_walk = _pressed_cluster_with_own_loop(scan=True)
+    assert not eng_walk.lawRecorded
+    recorded, bulk_recorded, eng = _pressed_cluster_with_own_loop(scan=False)
+    assert eng.lawRecorded, "the default path must take the loop's and the law's records"
+    assert 0 < eng.nActivated < eng.nParticles, "the test must see confined and free particles"
+    assert max(bulk_recorded) > 0, "the bulk response must act on the loop's contacts"
+    assert recorded == walked
+    assert bulk_recorded == bulk_walked
