@@ -116,9 +116,11 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 	// loop recorded them (in its pairs' order; it has set their bulk force to 0), or by a walk of its records.
 	// A sphere pair's contact point is not needed (only a flat body takes a torque).
 	if (auto* loop = SphereContactLoop::mutableOf(*scene)) {
-		if (!scanContainer && loop->bulkEntriesOf(scene->iter, loopEntries)) {
-			for (const auto& e : loopEntries)
-				take(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, Vector3r::Zero());
+		const auto* blocks = scanContainer ? nullptr : loop->bulkEntriesOf(scene->iter);
+		if (blocks) {
+			for (const auto& block : *blocks)
+				for (const auto& e : block)
+					take(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, Vector3r::Zero());
 		} else {
 			lawRecorded         = false;
 			const auto& pairs   = loop->pairs();
@@ -135,28 +137,22 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 	indexSides(nb);
 }
 
-// The sides of one contact (h its overlap, a the thesis's contact radius), one per bulk sphere.
+// The sides of one contact (h its overlap, a the thesis's contact radius), one per bulk sphere, written
+// in place (a Side built aside and copied in cost a store-forwarding stall per side).
 void BulkResponse::addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius)
 {
-	const bool pair = R[0] > 0 && R[1] > 0;
-	const Real d    = R[0] + R[1] - h; // centre distance of a sphere pair
+	// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
+	const Real lawArea = ::epa::bulk::pi<Real>() * contactRadius * contactRadius;
+	::epa::bulk::RadicalPlanes<Real> planes { { h, h }, { 1, 1 } }; // against a flat body: its surface
+	if (R[0] > 0 && R[1] > 0) planes = ::epa::bulk::radicalPlanes(R[0], R[1], R[0] + R[1] - h);
 	for (int k = 0; k < 2; ++k) {
 		if (!m[k]) continue;
-		const Real Ri = R[k], Rj = R[1 - k];
-		Side       s;
-		s.body = c.id[k];
-		// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
-		s.lawArea = ::epa::bulk::pi<Real>() * contactRadius * contactRadius;
-		if (pair) {
-			s.c = Ri - ::epa::bulk::radicalPlaneDistance(Ri, Rj, d);
-			s.s = ::epa::bulk::radicalPlaneShare(Ri, Rj, d);
-		} else {
-			s.c = h; // the flat body's surface
-			s.s = 1;
-		}
-		s.A       = 0;
 		c.side[k] = static_cast<int>(sides.size());
-		sides.push_back(s);
+		Side& s   = sides.emplace_back();
+		s.body    = c.id[k];
+		s.c       = planes.c[k];
+		s.s       = planes.s[k];
+		s.lawArea = lawArea;
 	}
 	contacts.push_back(c);
 }

@@ -68,7 +68,6 @@ class BulkResponse : public GlobalEngine {
 	std::vector<Real>                    sideHeight;
 	std::vector<int>                     scratch;     // indexSides' next free place per body
 	std::vector<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::BulkEntry> entries;     // this step's contacts as the law recorded them
-	std::vector<SphereContactLoop::BulkEntry> loopEntries; // this step's particle pairs as SphereContactLoop recorded them
 	std::vector<Vector3r>                bodyForce;   // applyForces: the bulk force on each body id
 	std::vector<boost::weak_ptr<Body>>   owner;       // the body each state belongs to (not saved: re-bound after O.load)
 	std::vector<const Body*>             ownerBody;   // owner's address, to check it without locking the weak pointer

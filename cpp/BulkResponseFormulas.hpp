@@ -40,11 +40,18 @@ namespace bulk {
 		return { c, pi<Real>() * c * c * (3 * rho - c) / 3, pi<Real>() * c * (2 * rho - c) };
 	}
 
-	//! Distance from centre i to the radical plane of spheres i, j at centre distance d.
-	template <typename Real> Real radicalPlaneDistance(Real Ri, Real Rj, Real d) { return (d * d + Ri * Ri - Rj * Rj) / (2 * d); }
-
-	//! s_i = dt_i/dd = -dc_i/dd: how far plane i moves when the centres move apart by dd (s_i + s_j = 1).
-	template <typename Real> Real radicalPlaneShare(Real Ri, Real Rj, Real d) { return Real(0.5) - (Ri * Ri - Rj * Rj) / (2 * d * d); }
+	//! The radical plane of spheres 1, 2 at centre distance d, seen from each: the cap heights
+	//! c_i = R_i - t_i (t_1 = d/2 + q, t_2 = d/2 - q, q = (R_1^2 - R_2^2) / (2 d): t_i the plane's distance
+	//! from centre i) and s_i = dt_i/dd = -dc_i/dd, how far plane i moves when the centres move apart by
+	//! dd (s_1 = 1/2 - q/d, s_2 = 1/2 + q/d: s_1 + s_2 = 1). Two divisions for both sides.
+	template <typename Real> struct RadicalPlanes {
+		Real c[2], s[2];
+	};
+	template <typename Real> RadicalPlanes<Real> radicalPlanes(Real R1, Real R2, Real d)
+	{
+		const Real q = (R1 * R1 - R2 * R2) / (2 * d), w = q / d;
+		return { { R1 - (Real(0.5) * d + q), R2 - (Real(0.5) * d - q) }, { Real(0.5) - w, Real(0.5) + w } };
+	}
 
 	//! Bulk modulus kappa = E / (3 (1 - 2 nu)) of the particle's solid.
 	template <typename Real> Real bulkModulus(Real E, Real nu) { return E / (3 * (1 - 2 * nu)); }

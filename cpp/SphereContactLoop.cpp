@@ -389,13 +389,4 @@ void SphereContactLoop::action()
 	}
 }
 
-bool SphereContactLoop::bulkEntriesOf(long iter, std::vector<BulkEntry>& out) const
-{
-	out.clear();
-	if (bulkRecordedAt != iter) return false;
-	for (const auto& block : bulkEntries)
-		out.insert(out.end(), block.begin(), block.end());
-	return true;
-}
-
 } // namespace yade

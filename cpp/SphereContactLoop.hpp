@@ -120,8 +120,9 @@ public:
 	//! BulkResponse, after its step iter: record the contacts of step iter + 1 (and zero their bulk force
 	//! and stiffness once the step's friction has used them, as the Law2 does).
 	void armBulkRecording(long iter) { bulkArmedAt = iter; }
-	//! The contacts recorded in step iter in the pair list's order, if that step was recorded; else false.
-	bool bulkEntriesOf(long iter, std::vector<BulkEntry>& out) const;
+	//! The contacts recorded in step iter, per thread's block of pairs (in the pair list's order when read
+	//! block after block), if that step was recorded; else nullptr.
+	const std::vector<std::vector<BulkEntry>>* bulkEntriesOf(long iter) const { return bulkRecordedAt == iter ? &bulkEntries : nullptr; }
 
 	boost::python::dict contacts() const;
 	int                 countSeparated() const;
