@@ -312,20 +312,25 @@ def test_contacts_recorded_by_the_law_give_the_walk_through_the_container():
         assert_allclose(np.array(recorded), np.array(walked), rtol=0, atol=1e-9 * R)
 
 
-def _pressed_cluster_with_own_loop(scan):
+def _pressed_cluster_with_own_loop(scan, aluminium_off=()):
     """The cluster on SphereContactLoop pressed step by step as above; BulkResponse walks the loop's
     pairs and the container (scan) or takes what the loop and the law recorded in their passes.
-    Returns the forces on every body, the bulk forces of the loop's contacts and the engine."""
+    aluminium_off: the steps before which the aluminium's option is off (else on).
+    Returns the forces on every body (after the last step; with aluminium_off, after every step), the bulk
+    forces of the loop's contacts and the engine."""
     from yade import O
-    _, ids, wid, x0, z0 = _cluster(contact_loop="own")
+    (aluminium, _), ids, wid, x0, z0 = _cluster(contact_loop="own")
     _bulk_engine().scanContainer = scan
+    every_step = []
     for n in range(1, 61):
         s = 1 - 0.0035 * n
         _place(ids, wid, x0 * s, z0 * s)
+        aluminium.highDensity = "none" if n in aluminium_off else "bulk"
         O.step()
+        every_step.append([tuple(O.forces.f(i)) for i in ids + [wid]])
     loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
     forces = [tuple(O.forces.f(i)) + tuple(O.forces.t(i)) for i in ids + [wid]]
-    return forces, loop.contacts()["bulkForce"], _bulk_engine()
+    return (every_step if aluminium_off else forces), loop.contacts()["bulkForce"], _bulk_engine()
 
 
 def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs():
@@ -339,5 +344,20 @@ def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs()
     assert eng.lawRecorded, "the default path must take the loop's and the law's records"
     assert 0 < eng.nActivated < eng.nParticles, "the test must see confined and free particles"
     assert max(bulk_recorded) > 0, "the bulk response must act on the loop's contacts"
+    assert recorded == walked
+    assert bulk_recorded == bulk_walked
+
+
+def test_a_material_switched_between_steps_makes_the_loop_record_its_contacts_anew():
+    """The loop makes the step's sides with the bulk materials BulkResponse armed it with at the step
+    before; when a material's option is switched in between (aluminium, whose particles are confined by
+    then, off for some steps and on again; steel on throughout) that record is stale and the step must
+    walk instead: the forces equal the walk's to the last bit at every step (a stale record would give
+    the confined aluminium no sides, hence no bulk force, at the step it is switched on again)."""
+    off = set(range(25, 31))
+    walked, bulk_walked, _ = _pressed_cluster_with_own_loop(scan=True, aluminium_off=off)
+    recorded, bulk_recorded, eng = _pressed_cluster_with_own_loop(scan=False, aluminium_off=off)
+    assert eng.lawRecorded, "after the switches the records are taken again"
+    assert max(bulk_recorded) > 0
     assert recorded == walked
     assert bulk_recorded == bulk_walked
