@@ -169,7 +169,10 @@ def test_impact_confines_particles_and_closes_the_energy_balance(contact_loop):
 
 def test_save_and_load_continue_identically(tmp_path):
     """O.save mid-impact, run on; O.load and run the same steps: the same positions to the last bit
-    (the apparent radii and confinement flags are saved with the engine)."""
+    (the apparent radii and confinement flags are saved with the engine). In the 2-thread process the
+    generic path is not bit-reproducible from run to run (InteractionLoop's guided chunks decide in
+    which thread's buffer each of a body's contact forces lands, hence the order of its sum: seen
+    7e-16 relative on a coordinate that is ~0): within 1e-9 R there."""
     from yade import O
     e0, (a, b) = _impact()
     runner.run_steps(1500)
@@ -180,8 +183,13 @@ def test_save_and_load_continue_identically(tmp_path):
     rho = list(_bulk_engine().apparentRadius)
     O.load(path)
     runner.run_steps(800)
-    assert [tuple(O.bodies[i].state.pos) for i in (a, b)] == after
-    assert list(_bulk_engine().apparentRadius) == rho
+    resumed = [tuple(O.bodies[i].state.pos) for i in (a, b)]
+    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
+        assert resumed == after
+        assert list(_bulk_engine().apparentRadius) == rho
+    else:
+        assert_allclose(np.array(resumed), np.array(after), rtol=0, atol=1e-9 * R)
+        assert_allclose(np.array(_bulk_engine().apparentRadius), np.array(rho), rtol=0, atol=1e-9 * R)
 
 
 def test_without_the_option_the_engine_changes_nothing():
