@@ -341,19 +341,31 @@ def _pressed_cluster_with_own_loop(scan, aluminium_off=()):
     return (every_step if aluminium_off else forces), loop.contacts()["bulkForce"], _bulk_engine()
 
 
+def _assert_same_forces(got, expected):
+    """To the last bit with 1 thread. In the 2-thread process the wall's contact goes through
+    InteractionLoop, whose guided chunks decide in which thread's buffer a body's forces land, hence the
+    order of their sum (not repeatable from run to run): within 1e-12 of the largest force there."""
+    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
+        assert got == expected
+    else:
+        got, expected = np.array(got, dtype=float), np.array(expected, dtype=float)
+        assert_allclose(got, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
 def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs():
     """In the die the particle pairs are SphereContactLoop's: it records, in its pass, what BulkResponse
     needs of each contact (and zeroes the contact's bulk force once its friction has used it), as the
     law does for the container's. The forces on every body and each contact's bulk force must equal, to
-    the last bit, those of the walk through the loop's pairs, with confined and free particles."""
+    the last bit, those of the walk through the loop's pairs, with confined and free particles (1 thread;
+    see _assert_same_forces for 2)."""
     walked, bulk_walked, eng_walk = _pressed_cluster_with_own_loop(scan=True)
     assert not eng_walk.lawRecorded
     recorded, bulk_recorded, eng = _pressed_cluster_with_own_loop(scan=False)
     assert eng.lawRecorded, "the default path must take the loop's and the law's records"
     assert 0 < eng.nActivated < eng.nParticles, "the test must see confined and free particles"
     assert max(bulk_recorded) > 0, "the bulk response must act on the loop's contacts"
-    assert recorded == walked
-    assert bulk_recorded == bulk_walked
+    _assert_same_forces(recorded, walked)
+    _assert_same_forces(bulk_recorded, bulk_walked)
 
 
 def test_a_material_switched_between_steps_makes_the_loop_record_its_contacts_anew():
@@ -367,5 +379,5 @@ def test_a_material_switched_between_steps_makes_the_loop_record_its_contacts_an
     recorded, bulk_recorded, eng = _pressed_cluster_with_own_loop(scan=False, aluminium_off=off)
     assert eng.lawRecorded, "after the switches the records are taken again"
     assert max(bulk_recorded) > 0
-    assert recorded == walked
-    assert bulk_recorded == bulk_walked
+    _assert_same_forces(recorded, walked)
+    _assert_same_forces(bulk_recorded, bulk_walked)
