@@ -123,6 +123,21 @@ def test_cluster_state_and_forces_on_bodies_match_the_independent_model(contact_
     assert_allclose(t_on - t_off, 0, atol=1e-12 * scale * R)
 
 
+def _assert_same(got, expected, atol):
+    """To the last bit with 1 thread. In the 2-thread process the generic path is not bit-reproducible
+    from run to run (InteractionLoop's guided chunks decide in which thread's buffer each of a body's
+    contact forces lands, hence the order of its sum): within atol there."""
+    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
+        assert got == expected
+    else:
+        assert_allclose(np.array(got, dtype=float), np.array(expected, dtype=float), rtol=0, atol=atol)
+
+
+def _assert_same_forces(got, expected):
+    """_assert_same for forces: within 1e-12 of the largest with 2 threads."""
+    _assert_same(got, expected, 1e-12 * np.abs(np.array(expected, dtype=float)).max())
+
+
 def _impact(track=True, steps=None, save_at=None, path=None, contact_loop="generic"):
     """Two bulk spheres (Al, steel) fired at each other and at a wall fast enough to confine them;
     returns the energy series."""
@@ -169,10 +184,8 @@ def test_impact_confines_particles_and_closes_the_energy_balance(contact_loop):
 
 def test_save_and_load_continue_identically(tmp_path):
     """O.save mid-impact, run on; O.load and run the same steps: the same positions to the last bit
-    (the apparent radii and confinement flags are saved with the engine). In the 2-thread process the
-    generic path is not bit-reproducible from run to run (InteractionLoop's guided chunks decide in
-    which thread's buffer each of a body's contact forces lands, hence the order of its sum: seen
-    7e-16 relative on a coordinate that is ~0): within 1e-9 R there."""
+    (the apparent radii and confinement flags are saved with the engine); within 1e-9 R with 2 threads
+    (_assert_same: 7e-16 relative seen there on a coordinate that is ~0)."""
     from yade import O
     e0, (a, b) = _impact()
     runner.run_steps(1500)
@@ -183,13 +196,8 @@ def test_save_and_load_continue_identically(tmp_path):
     rho = list(_bulk_engine().apparentRadius)
     O.load(path)
     runner.run_steps(800)
-    resumed = [tuple(O.bodies[i].state.pos) for i in (a, b)]
-    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
-        assert resumed == after
-        assert list(_bulk_engine().apparentRadius) == rho
-    else:
-        assert_allclose(np.array(resumed), np.array(after), rtol=0, atol=1e-9 * R)
-        assert_allclose(np.array(_bulk_engine().apparentRadius), np.array(rho), rtol=0, atol=1e-9 * R)
+    _assert_same([tuple(O.bodies[i].state.pos) for i in (a, b)], after, 1e-9 * R)
+    _assert_same(list(_bulk_engine().apparentRadius), rho, 1e-9 * R)
 
 
 def test_without_the_option_the_engine_changes_nothing():
@@ -314,10 +322,7 @@ def test_contacts_recorded_by_the_law_give_the_walk_through_the_container():
     recorded, eng = _pressed_cell(scan=False)
     assert eng.lawRecorded, "the default path must take the law's record"
     assert eng.nActivated > 0 and eng.stored > 0, "the bulk response must act"
-    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
-        assert recorded == walked
-    else:
-        assert_allclose(np.array(recorded), np.array(walked), rtol=0, atol=1e-9 * R)
+    _assert_same(recorded, walked, 1e-9 * R)
 
 
 def _pressed_cluster_with_own_loop(scan, aluminium_off=()):
@@ -341,17 +346,6 @@ def _pressed_cluster_with_own_loop(scan, aluminium_off=()):
     return (every_step if aluminium_off else forces), loop.contacts()["bulkForce"], _bulk_engine()
 
 
-def _assert_same_forces(got, expected):
-    """To the last bit with 1 thread. In the 2-thread process the wall's contact goes through
-    InteractionLoop, whose guided chunks decide in which thread's buffer a body's forces land, hence the
-    order of their sum (not repeatable from run to run): within 1e-12 of the largest force there."""
-    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
-        assert got == expected
-    else:
-        got, expected = np.array(got, dtype=float), np.array(expected, dtype=float)
-        assert_allclose(got, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
-
-
 def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs():
     """In the die the particle pairs are SphereContactLoop's: it records, in its pass, what BulkResponse
     needs of each contact (and zeroes the contact's bulk force once its friction has used it), as the
@@ -368,12 +362,13 @@ def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs()
     _assert_same_forces(bulk_recorded, bulk_walked)
 
 
-def test_a_material_switched_between_steps_makes_the_loop_record_its_contacts_anew():
-    """The loop makes the step's sides with the bulk materials BulkResponse armed it with at the step
-    before; when a material's option is switched in between (aluminium, whose particles are confined by
-    then, off for some steps and on again; steel on throughout) that record is stale and the step must
-    walk instead: the forces equal the walk's to the last bit at every step (a stale record would give
-    the confined aluminium no sides, hence no bulk force, at the step it is switched on again)."""
+def test_a_material_switched_between_steps_keeps_the_loop_record_right():
+    """The loop records every touching pair in its pass and BulkResponse applies the step's materials to
+    that record; when a material's option is switched between steps (aluminium, whose particles are
+    confined by then, off for some steps and on again; steel on throughout: BulkResponse keeps running
+    and re-arms the loop) the forces must equal the walk's at every step, to the last bit with 1 thread.
+    A record that carried the materials of the step it was armed in would give the confined aluminium no
+    bulk force at the step it is switched on again."""
     off = set(range(25, 31))
     walked, bulk_walked, _ = _pressed_cluster_with_own_loop(scan=True, aluminium_off=off)
     recorded, bulk_recorded, eng = _pressed_cluster_with_own_loop(scan=False, aluminium_off=off)
