@@ -5,7 +5,6 @@
 #pragma once
 
 #include "ElastoPlasticAdhesive.hpp"
-#include "SphereContactLoop.hpp"
 #include <core/Body.hpp>
 #include <core/GlobalEngine.hpp>
 #include <boost/weak_ptr.hpp>

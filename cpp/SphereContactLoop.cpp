@@ -370,10 +370,7 @@ void SphereContactLoop::action()
 	contactCount = 0;
 	for (int t = 0; t < nThreads; ++t)
 		contactCount += contactsOf[t];
-	if (recordBulk) {
-		bulkEntries.resize(nThreads); // the blocks of this step's threads, in pair order
-		bulkRecordedAt = scene->iter;
-	}
+	if (recordBulk) bulkRecordedAt = scene->iter; // bulkEntries: this step's threads' blocks, in pair order
 	if (track) {
 		Real sE = 0, sP = 0, sA = 0, sF = 0;
 		for (int t = 0; t < nThreads; ++t) {
