@@ -23,10 +23,6 @@ YADE_PLUGIN((SphereContactLoop));
 CREATE_LOGGER(SphereContactLoop);
 
 namespace {
-	const std::string& elasticStoredName       = epa::elasticStoredName();
-	const std::string& plasticDissipationName  = epa::plasticDissipationName();
-	const std::string& adhesionWorkName        = epa::adhesionWorkName();
-	const std::string& frictionDissipationName = epa::frictionDissipationName();
 
 	const ElastoPlasticAdhesiveMat* particleMaterial(const Body& b)
 	{
@@ -379,10 +375,10 @@ void SphereContactLoop::action()
 			sA += eAdhesion[t];
 			sF += eFriction[t];
 		}
-		scene->energy->add(sE, elasticStoredName, elasticIx, /*reset every step*/ true);
-		if (sP != 0) scene->energy->add(sP, plasticDissipationName, plasticIx, false);
-		if (sA != 0) scene->energy->add(sA, adhesionWorkName, adhesionIx, false);
-		if (sF != 0) scene->energy->add(sF, frictionDissipationName, frictionIx, false);
+		scene->energy->add(sE, epa::elasticStoredName(), elasticIx, /*reset every step*/ true);
+		if (sP != 0) scene->energy->add(sP, epa::plasticDissipationName(), plasticIx, false);
+		if (sA != 0) scene->energy->add(sA, epa::adhesionWorkName(), adhesionIx, false);
+		if (sF != 0) scene->energy->add(sF, epa::frictionDissipationName(), frictionIx, false);
 	}
 }
 

@@ -10,6 +10,8 @@
 # Environment:
 #   YADE_EXT_CACHE   cache root (default /var/cache/yade_ext)
 #   YADE_EXT_JOBS    parallel compile jobs (default: number of cores)
+#   YADE_EXT_UNITY   the plugin's unity batches (default: YADE_EXT_JOBS; 0 compiles each cpp/*.cpp on
+#                    its own, quicker when one small source is edited again and again)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
