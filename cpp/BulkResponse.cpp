@@ -74,8 +74,9 @@ bool BulkResponse::anyBulkMaterial() const
 void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* law)
 {
 	const size_t nb = scene->bodies->size();
-	sides.clear();
 	contacts.clear();
+	sideStart.assign(nb + 1, 0); // counts of each body's sides at [id + 1] until indexSides
+	bodyLawArea.assign(nb, 0);
 	// per body once (not per contact side): its bulk material (nullptr: none) and its sphere radius
 	bodyMaterial.assign(nb, nullptr);
 	bodyRadius.assign(nb, 0);
@@ -86,22 +87,12 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 		bodyMaterial[id] = bulkMaterial(*b);
 		bodyRadius[id]   = sphereRadius(*b);
 	}
-	// one contact with its bulk sides (none when neither body has the option)
-	const auto take = [&](ElastoPlasticAdhesivePhys* phys, long pair, Body::id_t id1, Body::id_t id2, Real h, Real contactRadius,
-	                      const Vector3r& normal, const Vector3r& contactPoint) {
-		if (static_cast<size_t>(std::max(id1, id2)) >= nb) return;
-		const ElastoPlasticAdhesiveMat* m[2] = { bodyMaterial[id1], bodyMaterial[id2] };
-		if (!m[0] && !m[1]) return;
-		const Real R[2] = { bodyRadius[id1], bodyRadius[id2] };
-		Contact    c    = { phys, pair, { id1, id2 }, { -1, -1 }, { R[0] == 0, R[1] == 0 }, normal, contactPoint };
-		addSides(c, m, R, h, contactRadius);
-	};
 	// this step's contacts of the container: as the law recorded them (in the container's order; the law
 	// has set the bulk force of each to 0), or by a walk
 	lawRecorded = !scanContainer && law && law->bulkEntriesOf(scene->iter, entries);
 	if (lawRecorded) {
 		for (const auto& e : entries)
-			take(e.phys, -1, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, e.contactPoint);
+			addContact(e.phys, -1, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, e.contactPoint);
 	} else
 		for (const auto& I : *scene->interactions) {
 			if (!I->isReal()) continue;
@@ -110,7 +101,7 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 			phys->bulkForce = phys->bulkStiffness = 0;
 			const auto* geom = asClass<const ScGeom>(I->geom.get());
 			if (!geom || !phys->valid) continue;
-			take(phys, -1, I->getId1(), I->getId2(), geom->penetrationDepth, phys->contactRadius, geom->normal, geom->contactPoint);
+			addContact(phys, -1, I->getId1(), I->getId2(), geom->penetrationDepth, phys->contactRadius, geom->normal, geom->contactPoint);
 		}
 	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each): as the
 	// loop recorded them (in its pairs' order; it has set their bulk force to 0), or by a walk of its records.
@@ -120,7 +111,7 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 		if (blocks) {
 			for (const auto& block : *blocks)
 				for (const auto& e : block)
-					take(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, Vector3r::Zero());
+					addContact(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, Vector3r::Zero());
 		} else {
 			lawRecorded         = false;
 			const auto& pairs   = loop->pairs();
@@ -130,50 +121,60 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 				r.bulkForce     = 0;
 				r.bulkStiffness = 0;
 				if (pairs[k].active && pairs[k].valid)
-					take(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, Vector3r::Zero());
+					addContact(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, Vector3r::Zero());
 			}
 		}
 	}
 	indexSides(nb);
 }
 
-// The sides of one contact (h its overlap, a the thesis's contact radius), one per bulk sphere, written
-// in place (a Side built aside and copied in cost a store-forwarding stall per side).
-void BulkResponse::addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius)
+// One contact (h its overlap, a the thesis's contact radius) with a side per bulk sphere, written in place
+// (a record built aside and copied in cost a store-forwarding stall); none when neither body has the option.
+void BulkResponse::addContact(
+        ElastoPlasticAdhesivePhys* phys, long pair, Body::id_t id1, Body::id_t id2, Real h, Real contactRadius, const Vector3r& normal, const Vector3r& contactPoint)
 {
+	if (static_cast<size_t>(std::max(id1, id2)) >= bodyMaterial.size()) return;
+	const bool has[2] = { bodyMaterial[id1] != nullptr, bodyMaterial[id2] != nullptr };
+	if (!has[0] && !has[1]) return;
+	const Real R[2] = { bodyRadius[id1], bodyRadius[id2] };
 	// the thesis's contact area (eq. 2.6 with its pile-up), for the free-surface ratio
 	const Real lawArea = ::epa::bulk::pi<Real>() * contactRadius * contactRadius;
 	::epa::bulk::RadicalPlanes<Real> planes { { h, h }, { 1, 1 } }; // against a flat body: its surface
 	if (R[0] > 0 && R[1] > 0) planes = ::epa::bulk::radicalPlanes(R[0], R[1], R[0] + R[1] - h);
+	Contact& c     = contacts.emplace_back();
+	c.phys         = phys;
+	c.pair         = pair;
+	c.id[0]        = id1;
+	c.id[1]        = id2;
+	c.normal       = normal;
+	c.contactPoint = contactPoint;
 	for (int k = 0; k < 2; ++k) {
-		if (!m[k]) continue;
-		c.side[k] = static_cast<int>(sides.size());
-		Side& s   = sides.emplace_back();
-		s.body    = c.id[k];
-		s.c       = planes.c[k];
-		s.s       = planes.s[k];
-		s.lawArea = lawArea;
+		c.hasSide[k] = has[k];
+		c.flat[k]    = R[k] == 0;
+		c.c[k]       = planes.c[k];
+		c.s[k]       = planes.s[k];
+		if (!has[k]) continue;
+		++sideStart[c.id[k] + 1];
+		bodyLawArea[c.id[k]] += lawArea;
 	}
-	contacts.push_back(c);
 }
 
 // Each body's sides in one array (a counting sort, stable: in the order they were found).
 void BulkResponse::indexSides(size_t nb)
 {
-	sideStart.assign(nb + 1, 0);
-	for (const Side& s : sides)
-		++sideStart[s.body + 1];
 	for (size_t id = 0; id < nb; ++id)
 		sideStart[id + 1] += sideStart[id];
-	sideOfBody.resize(sides.size());
-	sideHeight.resize(sides.size());
+	sideHeight.resize(sideStart[nb]);
+	sideSlope.resize(sideStart[nb]);
 	std::vector<int>& next = scratch;
 	next.assign(sideStart.begin(), sideStart.end() - 1);
-	for (size_t k = 0; k < sides.size(); ++k) {
-		const int at    = next[sides[k].body]++;
-		sideOfBody[at]  = static_cast<int>(k);
-		sideHeight[at]  = sides[k].c;
-	}
+	for (const Contact& c : contacts)
+		for (int k = 0; k < 2; ++k) {
+			if (!c.hasSide[k]) continue;
+			const int at   = next[c.id[k]]++;
+			sideHeight[at] = c.c[k];
+			sideSlope[at]  = std::abs(c.s[k]);
+		}
 }
 
 void BulkResponse::updateParticles()
@@ -215,9 +216,7 @@ void BulkResponse::updateParticles()
 		bound[id] = 1;
 		const int   first = sideStart[id], n = sideStart[id + 1] - first;
 		const Real* t     = sideHeight.data() + first; // the heights of its caps
-		Real        lawArea = 0;
-		for (int j = first; j < first + n; ++j)
-			lawArea += sides[sideOfBody[j]].lawArea;
+		const Real  lawArea = bodyLawArea[id];
 		const Real V   = 4 * pi * R * R * R / 3;
 		Real       rho = apparentRadius[id];
 		::epa::bulk::ParticleGeometry<Real> g;
@@ -239,14 +238,12 @@ void BulkResponse::updateParticles()
 		geometricVolume[id]      = g.volume;
 		volumetricStrain[id]     = activated[id] ? ::epa::bulk::volumetricStrain(g.volume, referenceVolume[id]) : Real(0);
 		pressure[id]             = ::epa::bulk::bulkModulus(m->young, m->poisson) * volumetricStrain[id];
-		// Gershgorin row of the confined particle's stiffness per unit (A s) of a contact: (kappa / V) sum (A' s')
-		// and each side's flat area at this rho, for the forces (the one thread of this body writes its sides)
+		// Gershgorin row of the confined particle's stiffness per unit (A s) of a contact: (kappa / V) sum (A' s'),
+		// A' the flat's area at this rho
 		Real As = 0;
-		for (int j = first; j < first + n; ++j) {
-			Side& s = sides[sideOfBody[j]];
-			s.A     = ::epa::bulk::cap(rho, s.c).flatArea;
-			if (activated[id]) As += s.A * std::abs(s.s);
-		}
+		if (activated[id])
+			for (int j = first; j < first + n; ++j)
+				As += ::epa::bulk::cap(rho, sideHeight[j]).flatArea * sideSlope[j];
 		stiffnessRow[id] = activated[id] ? ::epa::bulk::bulkModulus(m->young, m->poisson) / referenceVolume[id] * As : Real(0);
 	}
 }
@@ -262,11 +259,14 @@ void BulkResponse::applyForces()
 		const Contact& c = contacts[ic];
 		Real           F = 0, k = 0;
 		for (int j = 0; j < 2; ++j) {
-			if (c.side[j] < 0) continue;
-			const Side& s = sides[c.side[j]];
-			F += pressure[s.body] * s.A * s.s;
-			k += stiffnessRow[s.body] * s.A * std::abs(s.s);
+			// a side of an unconfined body adds 0 to F and k (its pressure and stiffness row are 0)
+			if (!c.hasSide[j] || !activated[c.id[j]]) continue;
+			const Body::id_t b = c.id[j];
+			const Real       A = ::epa::bulk::cap(apparentRadius[b], c.c[j]).flatArea; // the flat at the body's rho (updateParticles)
+			F += pressure[b] * A * c.s[j];
+			k += stiffnessRow[b] * A * std::abs(c.s[j]);
 		}
+		if (F == 0 && k == 0) continue; // the law and the loop have set both to 0 when they recorded the contact
 		if (c.phys) {
 			c.phys->bulkForce     = F;
 			c.phys->bulkStiffness = k;

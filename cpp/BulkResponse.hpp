@@ -43,28 +43,26 @@ namespace yade {
     the material spheres touch (c = 0 then, so that U has no jump when contacts come and go); rho - R
     is reported (``largestGrowth``). */
 class BulkResponse : public GlobalEngine {
-	struct Side {
-		Body::id_t body;
-		Real       c; // height of the cap the contact removes from the material sphere [m]
-		Real       s; // -dc/dd
-		Real       lawArea; // pi a^2 of the thesis's law at this contact [m^2]
-		Real       A;       // the flat's area pi (2 rho c - c^2) at this step's rho [m^2] (updateParticles)
-	};
+	//! A contact with its bulk sides: side k (the cap it cuts from body id[k]) exists when hasSide[k], with
+	//! the cap's height c[k] [m] (c = R - t, or h against a flat body) and s[k] = -dc/dd.
 	struct Contact {
+		Contact() {} // emplace_back() would zero the record first (a rep stos per contact), then addContact writes every field
 		ElastoPlasticAdhesivePhys* phys; // a contact of the interaction container, or nullptr for
 		long                       pair; // a particle pair of SphereContactLoop (its index there), -1 otherwise
 		Body::id_t                 id[2];
-		int                        side[2]; // index in sides of body 1's and body 2's side, -1 if it has none
-		bool                       flat[2]; // body k is not a sphere
+		bool                       hasSide[2]; // body k has the bulk option
+		bool                       flat[2];    // body k is not a sphere
+		Real                       c[2], s[2];
 		Vector3r                   normal, contactPoint; // of the container's contact (copied: applyForces need not read its geometry)
 	};
-	std::vector<Side>                    sides;
 	std::vector<Contact>                 contacts;
-	// the sides of each body in one array (compressed rows, in the order the sides were found: the sums
-	// over a body's caps keep their order): body id's sides are sideOfBody[sideStart[id] .. sideStart[id+1])
-	// and their cap heights sideHeight[...] at the same places
-	std::vector<int>                     sideStart, sideOfBody;
-	std::vector<Real>                    sideHeight;
+	// The sides of each body in one array (compressed rows, in the order the sides were found: the sums
+	// over a body's caps keep their order): body id's cap heights are sideHeight[sideStart[id] ..
+	// sideStart[id+1]) and their |s| sideSlope[...] at the same places. updateParticles reads only these
+	// rows and per-body arrays (no jump to a side elsewhere), applyForces only the contacts' own sides.
+	std::vector<int>                     sideStart;
+	std::vector<Real>                    sideHeight, sideSlope;
+	std::vector<Real>                    bodyLawArea; // per body: the sum of pi a^2 over its sides (in the order found)
 	std::vector<int>                     scratch;     // indexSides' next free place per body
 	std::vector<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::BulkEntry> entries;     // this step's contacts as the law recorded them
 	std::vector<Vector3r>                bodyForce;   // applyForces: the bulk force on each body id
@@ -77,7 +75,8 @@ class BulkResponse : public GlobalEngine {
 	int                                  energyIx = -1;
 	bool                                 anyBulkMaterial() const;
 	void                                 gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* law);
-	void                                 addSides(Contact& c, const ElastoPlasticAdhesiveMat* const m[2], const Real R[2], Real h, Real contactRadius);
+	void addContact(ElastoPlasticAdhesivePhys* phys, long pair, Body::id_t id1, Body::id_t id2, Real h, Real contactRadius, const Vector3r& normal,
+	                const Vector3r& contactPoint);
 	void                                 indexSides(size_t nb);
 	static Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* lawOf(const Scene& scene);
 	void                                 updateParticles();
