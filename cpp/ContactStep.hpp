@@ -174,7 +174,7 @@ namespace epa {
 		v.frictionDissipation += e.friction;
 		v.shearForce = Ft;
 		if (trackElastic) {
-			v.elasticEnergy = elasticEnergy(k, hist, h) + eTangential;
+			v.elasticEnergy = elasticEnergy(k, hist, h, r) + eTangential;
 			e.elastic       = v.elasticEnergy;
 		}
 		return StepStatus::Closed;

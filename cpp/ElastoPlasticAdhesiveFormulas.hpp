@@ -95,6 +95,7 @@ namespace epa {
 	template <class R> struct UnloadingPoint {
 		R force;
 		R radius;
+		R a0 { 0 }, s { 0 }, x { 0 }, asinX { 0 }; // of the formula above, for elasticEnergy (0 off the open curve)
 	};
 	template <class R> inline UnloadingPoint<R> unloading(const PairConstants<R>& k, R h0, R h)
 	{
@@ -103,8 +104,9 @@ namespace epa {
 		const R s = (h0 - h) * k.Estar / (R(2) * k.p0 * a0);
 		if (s >= R(1)) return { R(0), R(0) };
 		if (s <= R(0)) return { pi<R>() * k.p0 * a0 * a0, a0 }; // = Fp(h0): continuous with plastic loading
-		const R x = std::sqrt(R(1) - s * s);                  // a / a0
-		return { R(2) * k.p0 * a0 * a0 * (std::asin(x) - x * s), a0 * x };
+		const R x     = std::sqrt(R(1) - s * s); // a / a0
+		const R asinX = std::asin(x);
+		return { R(2) * k.p0 * a0 * a0 * (asinX - x * s), a0 * x, a0, s, x, asinX };
 	}
 
 	// Physical role 3: adhesion (the last term of 2.11), applied on every branch with its own a.
@@ -124,6 +126,7 @@ namespace epa {
 		R      adhesion;  // Fad(a) >= 0, subtracted from Fcrit [N]
 		R      radius;    // contact radius a of the active branch [m]
 		Branch branch;
+		UnloadingPoint<R> unloaded {}; // the unloading branch's point (its asin is reused by elasticEnergy)
 	};
 
 	// The normal law, (2.4)-(2.11) with the spec's yield rule. Advances the history when loading plastically.
@@ -153,6 +156,7 @@ namespace epa {
 				r.forceNoAdhesion = u.force;
 				r.radius          = u.radius;
 				r.branch          = Branch::Unloading;
+				r.unloaded        = u;
 			}
 		}
 		r.adhesion = k.w > 0 ? adhesionForce(k, r.radius) : R(0);
@@ -180,6 +184,16 @@ namespace epa {
 		const R x = std::sqrt(R(1) - s * s);
 		// int_{h_res}^{h} Fu dh' = 2 p0 a0^2 delta [x - s asin(x) - x^3/3]   (x = a/a0)
 		return R(2) * k.p0 * a0 * a0 * delta * (x - s * std::asin(x) - x * x * x / R(3));
+	}
+	// The same energy at the point r that normalResponse found at h: on the unloading branch from its
+	// own s, x = a/a0 and asin(x) (one asin per contact and step instead of two; s there is
+	// (h0 - h) E*/(2 p0 a0), here (h0 - h)/delta: equal but for the last bit), elsewhere as above.
+	template <class R> inline R elasticEnergy(const PairConstants<R>& k, const NormalHistory<R>& hist, R h, const NormalResponse<R>& r)
+	{
+		if (r.branch != Branch::Unloading) return elasticEnergy(k, hist, h);
+		const UnloadingPoint<R>& u     = r.unloaded;
+		const R                  delta = R(2) * k.p0 * u.a0 / k.Estar;
+		return R(2) * k.p0 * u.a0 * u.a0 * delta * (u.x - u.s * u.asinX - u.x * u.x * u.x / R(3));
 	}
 	// Work done on the contact along virgin loading to h0 (Hertz to h_y, then plastic).
 	template <class R> inline R loadingWork(const PairConstants<R>& k, R h0)

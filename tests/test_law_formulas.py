@@ -106,6 +106,13 @@ def test_energies_closed_forms(pair):
     for h in (h0, 0.5 * (h0 + hres), hres + 0.01 * (h0 - hres)):
         expected = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h)[0]
         assert_allclose(cl.elasticEnergy(k, h0, True, h), expected, rtol=1e-8)
+        # the law's step computes it from the unloading point it found (one asin instead of two): the
+        # same closed form to rounding (its s comes from another but equal expression). Near the end of
+        # the curve x - s asin(x) - x^3/3 = O(x^5) cancels, so a last bit of s shows at ~1e-12 there
+        assert_allclose(cl.elasticEnergyAtResponse(k, h0, True, h), cl.elasticEnergy(k, h0, True, h), rtol=1e-10)
+    # off the unloading branch it is the same function: Hertz, and plastic loading past h0 (h0 advances)
+    assert cl.elasticEnergyAtResponse(k, 0.0, False, 0.7 * hy) == cl.elasticEnergy(k, 0.0, False, 0.7 * hy)
+    assert cl.elasticEnergyAtResponse(k, h0, True, 1.2 * h0) == cl.elasticEnergy(k, 1.2 * h0, True, 1.2 * h0)
     work = quad(lambda x: ref.hertz(pair, x), 0, hy)[0] + quad(lambda x: ref.plastic(pair, x), hy, h0)[0]
     recovered = quad(lambda x: ref.unloading(pair, h0, x)[0], hres, h0)[0]
     assert_allclose(cl.loadingWork(k, h0), work, rtol=1e-10)

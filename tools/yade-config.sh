@@ -7,7 +7,8 @@ YADE_SHA256="42702372251bf5e8f07a364bdf30533a1318947e4db90435b1f89293dc029156"
 # boost::log on, with LOG_DEBUG / LOG_TRACE compiled out (MAX_LOG_LEVEL=4, what YADE's CMake advises
 # for production: with its default 5, the LOG_DEBUG lines inside Ig2_Facet_Sphere_ScGeom::go ran
 # boost::log's filter at every sphere-facet pair and step: -13 % per step on the gear die, -3 % on
-# the cylinder; README).  The unity build compiles batches of YADE's own sources as one translation unit:
+# the cylinder; README).  The unity build compiles batches of 16 of YADE's own sources as one translation unit
+# (12 % less than batches of 8, docs/getting-started.rst):
 # the heavy headers (boost::python, boost::serialization, Eigen) are parsed once per batch
 # instead of once per file, which is what makes the fresh build fit the 30-minute budget.
 YADE_CMAKE_OPTIONS=(
@@ -18,7 +19,7 @@ YADE_CMAKE_OPTIONS=(
     -DMAX_LOG_LEVEL=4
     -DLIBRARY_OUTPUT_PATH=lib
     -DCMAKE_UNITY_BUILD=ON
-    -DCMAKE_UNITY_BUILD_BATCH_SIZE=8
+    -DCMAKE_UNITY_BUILD_BATCH_SIZE=16
     -DDISABLE_SAVE_TEMPS=ON
 )
 

@@ -25,6 +25,13 @@ py::tuple unloading(const K& k, double h0, double h)
 	return py::make_tuple(u.force, u.radius);
 }
 double elasticEnergy(const K& k, double h0, bool yielded, double h) { return epa::elasticEnergy(k, epa::NormalHistory<double> { h0, yielded }, h); }
+// the law's own path (ContactStep.hpp): the energy at the response normalResponse found, its asin reused
+double elasticEnergyAtResponse(const K& k, double h0, bool yielded, double h)
+{
+	epa::NormalHistory<double> hist { h0, yielded };
+	const auto                 r = epa::normalResponse(k, hist, h);
+	return epa::elasticEnergy(k, hist, h, r);
+}
 double plasticDissipation(const K& k, double h0, bool yielded) { return epa::plasticDissipation(k, epa::NormalHistory<double> { h0, yielded }); }
 double frictionLimit(const K& k, double forceNoAdhesion)
 {
@@ -84,6 +91,8 @@ BOOST_PYTHON_MODULE(_contact_law)
 	        (py::arg("k"), py::arg("h0"), py::arg("yielded"), py::arg("h")),
 	        "(force, forceNoAdhesion, adhesion, radius, branch, new h0, new yielded) for overlap h and history (h0, yielded).");
 	py::def("elasticEnergy", &elasticEnergy, (py::arg("k"), py::arg("h0"), py::arg("yielded"), py::arg("h")));
+	py::def("elasticEnergyAtResponse", &elasticEnergyAtResponse, (py::arg("k"), py::arg("h0"), py::arg("yielded"), py::arg("h")),
+	        "elasticEnergy as the law computes it in a step: at the point normalResponse found (its h0 advanced), the unloading branch's asin reused.");
 	py::def("plasticDissipation", &plasticDissipation, (py::arg("k"), py::arg("h0"), py::arg("yielded")));
 	py::def("loadingWork", &epa::loadingWork<double>, (py::arg("k"), py::arg("h0")));
 	py::def("frictionLimit", &frictionLimit, (py::arg("k"), py::arg("forceNoAdhesion")));
