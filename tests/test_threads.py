@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 #: the order in which 2 threads sum the forces on a body (not even repeatable from run to run) moves
 #: its outcome beyond any fixed tolerance that would still test something (3.5 % seen on its
 #: near-zero final hammer velocity).
-TWO_THREAD_SELECTION = "(energy_balance and not die3d) or test_bulk_response or (test_fast_subset and (paperA_default or hex_small or qs_small))"
+TWO_THREAD_SELECTION = "(energy_balance and not die3d) or test_bulk_response or test_sphere_contact_loop or (test_fast_subset and (paperA_default or hex_small or qs_small))"
 
 
 def _env(threads, budget_off=False):
