@@ -2,14 +2,15 @@
 (issue 21's goal: <= 1.3x the pairwise law per dense step; benchmarks/bench_bulk.py measures the generic
 path in a periodic cell, which the loop cannot run).
 
-    bin/yade -n -j1 -x benchmarks/bench_bulk_die.py [nParticles=1000] [density=0.9] [steps=500] [repeats=3]
+    bin/yade -n -j1 -x benchmarks/bench_bulk_die.py [nParticles=1000] [density=0.9] [steps=100] [rounds=21]
 
 The scene: the 3D die's settled fill (yade_ext.scenarios.die3d defaults, ``nParticles`` Al spheres, the
 die's radius scaled to keep the default fill height), pressed with the bulk response at 10 m/s to relative
-density ``density`` and saved (once, cached in out/bench_bulk_die/, not timed). Then, from that saved
-state each time, the punch held, ``steps`` steps after 50 warm-up are timed with highDensity = 'none' and
-'bulk' alternately, ``repeats`` times, best of each, 1 thread, energy tracking on (as the rows run);
-per-engine times (O.timingEnabled) say where the difference goes.
+density ``density`` and saved (once, cached in out/bench_bulk_die/, not timed). Then that state is loaded
+twice, side by side (O.switchScene), with highDensity = 'none' and 'bulk', 50 warm-up steps each, the punch
+held; the two scenes take turns of ``steps`` steps, ``rounds`` times, 1 thread, energy tracking on (as the
+rows run). The result is the median over the rounds of each round's bulk/none ratio (turns seconds apart
+see the same host); per-engine times (O.timingEnabled) say where the difference goes.
 
 Not a test: numbers only. Say what else was running when you quote them.
 """
@@ -21,7 +22,7 @@ from yade import O
 from yade_ext import engines, output, params, runner
 from yade_ext.scenarios import die3d
 
-b = params.read_params(dict(nParticles=1000, density=0.9, steps=500, repeats=3))
+b = params.read_params(dict(nParticles=1000, density=0.9, steps=100, rounds=21))
 p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, dieRadius=die3d.DEFAULTS["dieRadius"] * math.sqrt(b.nParticles / 3000),
                                  quiet=True, vtkSnapshots=False, punchSpeed=10.0, unload=False, highDensity="bulk"))
 STATE = output.out_root() / "bench_bulk_die" / f"dense_N{b.nParticles}_{b.density}.yade.bz2"
@@ -33,39 +34,68 @@ def make_state():
     O.save(str(STATE))
 
 
-def timed(mode):
+def prepare(mode):
+    """The saved state in the current scene with the option set to ``mode``, warmed up by 50 steps."""
     O.load(str(STATE))
     for m in O.materials:
         if hasattr(m, "highDensity"):
             m.highDensity = mode
     runner.run_steps(50)
-    O.timingEnabled = True
     for e in O.engines:
         e.execTime = 0
-    t = time.perf_counter()
-    runner.run_steps(b.steps)
-    wall = (time.perf_counter() - t) / b.steps
-    per_engine = {e.__class__.__name__: e.execTime * 1e-9 / b.steps for e in O.engines if e.execTime > 0}
-    O.timingEnabled = False
-    bulk = next(e for e in O.engines if e.label == engines.BULK_LABEL)
-    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
-    return wall, per_engine, bulk.nActivated, loop.contactCount
+
+
+def engine_times():
+    return {e.__class__.__name__: e.execTime for e in O.engines if e.execTime > 0}
 
 
 if not STATE.exists():
     t0 = time.time()
     make_state()
     print(f"bench_bulk_die: state made in {time.time() - t0:.0f} s (not timed): {STATE}", flush=True)
-best = {}
-for _ in range(b.repeats):
-    for mode in ("none", "bulk"):
-        r = timed(mode)
-        if mode not in best or r[0] < best[mode][0]:
-            best[mode] = r
-print(f"bench_bulk_die: {b.nParticles} particles in the die at D = {b.density}, best of {b.repeats} x {b.steps} steps, 1 thread")
+# Both modes live side by side (O.switchScene) and take turns of ``steps`` steps, ``rounds`` times, the first
+# mode alternating: each round's two turns are seconds apart, so the host's slower minutes slow both and the
+# round's ratio keeps its meaning; the median of the rounds' ratios is the result (the host moved a
+# mode's step by 25 % between runs a minute apart, which a best-of over separate runs cannot undo).
+prepare("none")
+O.switchScene()
+prepare("bulk")
+O.switchScene()
+scene_of = {"none": 0, "bulk": 1}
+current = 0
+walls = {"none": [], "bulk": []}
+totals = {"none": {}, "bulk": {}}
+O.timingEnabled = True
+for r in range(b.rounds):
+    for mode in (("none", "bulk") if r % 2 == 0 else ("bulk", "none")):
+        if scene_of[mode] != current:
+            O.switchScene()
+            current = scene_of[mode]
+        t = time.perf_counter()
+        runner.run_steps(b.steps)
+        walls[mode].append((time.perf_counter() - t) / b.steps)
+counts = {}
 for mode in ("none", "bulk"):
-    wall, per, nact, contacts = best[mode]
-    top = ", ".join(f"{k} {v * 1e6:.0f}" for k, v in sorted(per.items(), key=lambda kv: -kv[1])[:5])
-    print(f"  highDensity={mode!r}: {wall * 1e6:.0f} us/step = {wall / b.nParticles * 1e6:.3f} us/particle-step ({contacts} particle contacts, "
-          f"{nact} confined); engines [us/step]: {top}")
-print(f"bench_bulk_die: bulk / none = {best['bulk'][0] / best['none'][0]:.3f} (goal <= 1.3)")
+    if scene_of[mode] != current:
+        O.switchScene()
+        current = scene_of[mode]
+    totals[mode] = engine_times()
+    bulk = next(e for e in O.engines if e.label == engines.BULK_LABEL)
+    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
+    counts[mode] = (bulk.nActivated, loop.contactCount)
+O.timingEnabled = False
+ratios = sorted(bb / nn for nn, bb in zip(walls["none"], walls["bulk"]))
+median = ratios[len(ratios) // 2] if len(ratios) % 2 else 0.5 * (ratios[len(ratios) // 2 - 1] + ratios[len(ratios) // 2])
+print(f"bench_bulk_die: {b.nParticles} particles in the die at D = {b.density}, {b.rounds} rounds of {b.steps} steps per mode "
+      f"taking turns, 1 thread")
+for mode in ("none", "bulk"):
+    w = sorted(walls[mode])
+    n_steps = b.rounds * b.steps
+    top = ", ".join(f"{k} {v * 1e-3 / n_steps:.0f}" for k, v in sorted(totals[mode].items(), key=lambda kv: -kv[1])[:5])
+    nact, contacts = counts[mode]
+    print(f"  highDensity={mode!r}: median {w[len(w) // 2] * 1e6:.0f} us/step (fastest round {w[0] * 1e6:.0f}, slowest {w[-1] * 1e6:.0f}) = "
+          f"{w[len(w) // 2] / b.nParticles * 1e6:.3f} us/particle-step ({contacts} particle contacts, {nact} confined); "
+          f"engines [us/step, mean]: {top}")
+print(f"bench_bulk_die: rounds' bulk/none ratios: quartiles {ratios[len(ratios) // 4]:.3f} / {median:.3f} / {ratios[(3 * len(ratios)) // 4]:.3f}, "
+      f"fastest-round ratio {min(walls['bulk']) / min(walls['none']):.3f}")
+print(f"bench_bulk_die: bulk / none = {median:.3f} (median of the rounds; goal <= 1.3)")
