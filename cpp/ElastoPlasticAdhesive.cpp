@@ -6,7 +6,6 @@
 *  ElastoPlasticAdhesiveFaultCheck.cpp.                                 *
 *************************************************************************/
 #include "ElastoPlasticAdhesive.hpp"
-#include "BulkResponse.hpp"
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
@@ -87,7 +86,8 @@ namespace {
 		const auto* own = dynamic_cast<const ElastoPlasticAdhesiveMat*>(&m);
 		if (!own || own->highDensity != "bulk") return false;
 		for (const auto& e : scene->engines)
-			if (dynamic_cast<const BulkResponse*>(e.get())) return false;
+			// by class name, so that the law does not depend on the engine's type (BulkResponse.hpp depends on the law's)
+			if (e && e->getClassName() == "BulkResponse") return false;
 		std::ostringstream o;
 		o << "ElastoPlasticAdhesive: material " << materialName(m) << " has highDensity='bulk' but O.engines has no BulkResponse (contact of bodies "
 		  << I.getId1() << " and " << I.getId2() << "): add BulkResponse() right after InteractionLoop (yade_ext.engines.standard_engines does)";

@@ -3,7 +3,6 @@
 *  (the family is declared in ElastoPlasticAdhesive.hpp)                *
 *************************************************************************/
 #include "ElastoPlasticAdhesive.hpp"
-#include "BulkResponse.hpp"
 #include "ContactStep.hpp"
 #include "EnergySlots.hpp"
 #include "TangentialMass.hpp"

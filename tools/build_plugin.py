@@ -63,7 +63,7 @@ def translation_units(sources: list, plugin_dir: Path, batches: int) -> list:
     """What the compiler is given: each source on its own (``batches`` 0), or ``batches`` unity
     files that include the sources. Every one of our sources includes YADE's headers (boost::python,
     boost::serialization, Eigen), about 60 s of parsing and instantiation per translation unit on
-    this 2-core machine, so 16 sources on their own took 11 min and a unity build a third of that
+    this 2-core machine, so 13 sources on their own took 11 min and a unity build a quarter of that
     (docs/getting-started.rst). A unity file is rewritten only when its list changes, so that ninja
     (through the compiler's depfile, which names the included sources) rebuilds only the batch of
     an edited source."""
