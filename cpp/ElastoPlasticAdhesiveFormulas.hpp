@@ -172,6 +172,13 @@ namespace epa {
 	// Energies of the non-adhesive normal force (closed forms; state functions of the history).
 	// Elastic energy stored in the contact: the work the contact gives back when unloaded from h to
 	// the end of contact along its current reversible curve.
+	// On the unloading curve from a0, at s = (h0 - h)/delta and x = a/a0 = sqrt(1 - s^2) (delta = h0 - h_res):
+	// int_{h_res}^{h} Fu dh' = 2 p0 a0^2 delta [x - s asin(x) - x^3/3]
+	template <class R> inline R unloadingEnergy(const PairConstants<R>& k, R a0, R s, R x, R asinX)
+	{
+		const R delta = R(2) * k.p0 * a0 / k.Estar;
+		return R(2) * k.p0 * a0 * a0 * delta * (x - s * asinX - x * x * x / R(3));
+	}
 	template <class R> inline R elasticEnergy(const PairConstants<R>& k, const NormalHistory<R>& hist, R h)
 	{
 		if (!hist.yielded) return h > 0 ? R(0.4) * k.hertzCoeff * h * h * std::sqrt(h) : R(0); // int_0^h Fe = 8/15 E* sqrt(R0) h^2.5
@@ -182,8 +189,7 @@ namespace epa {
 		if (s >= R(1)) return R(0);
 		s         = std::max(s, R(0));
 		const R x = std::sqrt(R(1) - s * s);
-		// int_{h_res}^{h} Fu dh' = 2 p0 a0^2 delta [x - s asin(x) - x^3/3]   (x = a/a0)
-		return R(2) * k.p0 * a0 * a0 * delta * (x - s * std::asin(x) - x * x * x / R(3));
+		return unloadingEnergy(k, a0, s, x, std::asin(x));
 	}
 	// The same energy at the point r that normalResponse found at h: on the unloading branch from its
 	// own s, x = a/a0 and asin(x) (one asin per contact and step instead of two; s there is
@@ -191,9 +197,8 @@ namespace epa {
 	template <class R> inline R elasticEnergy(const PairConstants<R>& k, const NormalHistory<R>& hist, R h, const NormalResponse<R>& r)
 	{
 		if (r.branch != Branch::Unloading) return elasticEnergy(k, hist, h);
-		const UnloadingPoint<R>& u     = r.unloaded;
-		const R                  delta = R(2) * k.p0 * u.a0 / k.Estar;
-		return R(2) * k.p0 * u.a0 * u.a0 * delta * (u.x - u.s * u.asinX - u.x * u.x * u.x / R(3));
+		const UnloadingPoint<R>& u = r.unloaded;
+		return unloadingEnergy(k, u.a0, u.s, u.x, u.asinX);
 	}
 	// Work done on the contact along virgin loading to h0 (Hertz to h_y, then plastic).
 	template <class R> inline R loadingWork(const PairConstants<R>& k, R h0)

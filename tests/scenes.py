@@ -1,8 +1,14 @@
 """Small dynamic scenes shared by the tests."""
+import os
 
 from yade_ext import engines, materials
 
 R = 50e-6
+
+#: This process is the 2-thread re-run of tests/test_threads.py (its YADE_EXT_TEST_THREADS). There the walls'
+#: contacts on InteractionLoop's guided chunks decide in which thread's buffer a body's forces and the energy
+#: terms land, so the generic path's sums do not repeat from run to run: comparisons to the last bit become bands.
+TWO_THREAD_RUN = os.environ.get("YADE_EXT_TEST_THREADS", "1") != "1"
 
 
 def two_sphere_collision(v, adhesion=False, friction=False, dt_factor=0.2, gap=1e-7, material=None, track_energy=True):

@@ -3,13 +3,13 @@ against an independent implementation (tests/reference_bulk.py: other formulas, 
 finite differences of the energy), on forces on bodies; its energy balance in an impact; O.save /
 O.load; the option off being the thesis's law bit for bit; bad input."""
 import math
-import os
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 import reference_bulk
+import scenes
 from yade_ext import energy, engines, materials, runner, timestep
 
 R = 50e-6
@@ -127,7 +127,7 @@ def _assert_same(got, expected, atol):
     """To the last bit with 1 thread. In the 2-thread process the generic path is not bit-reproducible
     from run to run (InteractionLoop's guided chunks decide in which thread's buffer each of a body's
     contact forces lands, hence the order of its sum): within atol there."""
-    if os.environ.get("YADE_EXT_TEST_THREADS", "1") == "1":
+    if not scenes.TWO_THREAD_RUN:
         assert got == expected
     else:
         assert_allclose(np.array(got, dtype=float), np.array(expected, dtype=float), rtol=0, atol=atol)
@@ -329,8 +329,8 @@ def _pressed_cluster_with_own_loop(scan, aluminium_off=()):
     """The cluster on SphereContactLoop pressed step by step as above; BulkResponse walks the loop's
     pairs and the container (scan) or takes what the loop and the law recorded in their passes.
     aluminium_off: the steps before which the aluminium's option is off (else on).
-    Returns the forces on every body (after the last step; with aluminium_off, after every step), the bulk
-    forces of the loop's contacts and the engine."""
+    Returns the forces and torques on every body after every step, the bulk forces of the loop's contacts
+    and the engine."""
     from yade import O
     (aluminium, _), ids, wid, x0, z0 = _cluster(contact_loop="own")
     _bulk_engine().scanContainer = scan
@@ -340,10 +340,9 @@ def _pressed_cluster_with_own_loop(scan, aluminium_off=()):
         _place(ids, wid, x0 * s, z0 * s)
         aluminium.highDensity = "none" if n in aluminium_off else "bulk"
         O.step()
-        every_step.append([tuple(O.forces.f(i)) for i in ids + [wid]])
+        every_step.append([tuple(O.forces.f(i)) + tuple(O.forces.t(i)) for i in ids + [wid]])
     loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
-    forces = [tuple(O.forces.f(i)) + tuple(O.forces.t(i)) for i in ids + [wid]]
-    return (every_step if aluminium_off else forces), loop.contacts()["bulkForce"], _bulk_engine()
+    return every_step, loop.contacts()["bulkForce"], _bulk_engine()
 
 
 def test_contacts_recorded_by_the_contact_loop_give_the_walk_through_its_pairs():

@@ -7,20 +7,19 @@ the history across separation and the force accumulation are separate code, so a
 here as a trajectory that leaves the generic path's. Only the order in which a body's forces are
 summed differs: trajectories agree to 1e-9 of their scale, not bit for bit."""
 import math
-import os
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import scenes
 from yade_ext import engines, materials, runner, timestep
 
 R = 50e-6
-# In the 2-thread re-run (tests/test_threads.py) the walls' contacts stay on InteractionLoop, whose guided
-# chunks decide in which thread's buffer a body's forces and the energy terms land: the generic path's sums
-# do not repeat from run to run there. Those comparisons then use the issue's 1e-9 (before chaos) and
-# 1e-12 of each quantity's scale (save/load); with 1 thread they are as strict as written ...
-TWO_THREADS = os.environ.get("YADE_EXT_TEST_THREADS", "1") != "1"
+# In the 2-thread re-run (scenes.TWO_THREAD_RUN) the generic path's sums do not repeat from run to run: the
+# comparisons use the issue's 1e-9 (before chaos) and 1e-12 of each quantity's scale (save/load); with 1 thread
+# they are as strict as written ...
+TWO_THREADS = scenes.TWO_THREAD_RUN
 EARLY_RTOL = 1e-9 if TWO_THREADS else 1e-12
 # ... and after the chaos has grown them, a band of 1e-6: the reordered run's band is itself one draw of
 # that noise there (2 of 5 runs measured ours at 2.6e-8 of the velocities against a band of 5e-11 x 100)
