@@ -23,6 +23,35 @@ YADE_CMAKE_OPTIONS=(
     -DDISABLE_SAVE_TEMPS=ON
 )
 
+# Sources of YADE's pkg/dem and preprocessing/dem that yade_ext never compiles (patch 0003): laws and engines
+# no yade_ext scene, test or benchmark runs (capillarity, cohesive-jointed, concrete, lubrication, Luding,
+# mortar, wire, the triaxial and periodic controllers...) and two preprocessors. What stays is what our
+# scenes use (NewtonIntegrator, ScGeom, the Ig2 of spheres, facets, walls and boxes, FrictPhys, Hertz-Mindlin
+# for the LIGGGHTS comparison) and everything YADE's own core, Shop, utils and Python wrapper include.
+# This takes about 700 of the build's 3100 CPU-s. YADE_EXT_FULL_YADE=1 builds all of YADE instead (another
+# cache key, so the two builds live side by side; export it for every tools/*.sh run).
+YADE_EXCLUDED_SOURCES=(
+    pkg/dem/BubbleMat.cpp pkg/dem/CapillarityEngine.cpp pkg/dem/CapillaryPhysDelaunay.cpp
+    pkg/dem/CapillaryStressRecorder.cpp pkg/dem/ConcretePM.cpp pkg/dem/Disp2DPropLoadEngine.cpp
+    pkg/dem/DomainLimiter.cpp pkg/dem/FacetTopologyAnalyzer.cpp pkg/dem/FlatGridCollider.cpp
+    pkg/dem/ForceTorqueRecorder.cpp pkg/dem/FrictViscoPM.cpp
+    pkg/dem/GeneralIntegratorInsertionSortCollider.cpp pkg/dem/HertzMindlinExtended.cpp
+    pkg/dem/InelastCohFrictPM.cpp pkg/dem/Integrator.cpp pkg/dem/Ip2_ElastMat.cpp
+    pkg/dem/JointedCohesiveFrictionalPM.cpp pkg/dem/KinemC__Engine.cpp pkg/dem/KinemSimpleShearBox.cpp
+    pkg/dem/L3Geom.cpp pkg/dem/Law2_ScGeom_CapillaryPhys_Capillarity.cpp pkg/dem/Lubrication.cpp
+    pkg/dem/LubricationWithPotential.cpp pkg/dem/LudingPM.cpp pkg/dem/MeasureCapStress.cpp
+    pkg/dem/MicroMacroAnalyser.cpp pkg/dem/MortarMat.cpp pkg/dem/PDFEngine.cpp pkg/dem/PeriIsoCompressor.cpp
+    pkg/dem/RungeKuttaCashKarp54Integrator.cpp pkg/dem/SampleCapillaryPressureEngine.cpp
+    pkg/dem/SpheresFactory.cpp pkg/dem/TesselationWrapper.cpp pkg/dem/ThreeDTriaxialEngine.cpp
+    pkg/dem/TriaxialCompressionEngine.cpp pkg/dem/TriaxialStateRecorder.cpp
+    pkg/dem/TriaxialStressController.cpp pkg/dem/UnbalancedForceCallbacks.cpp pkg/dem/UniaxialStrainer.cpp
+    pkg/dem/ViscoElasticSupport.cpp pkg/dem/ViscoelasticCapillarPM.cpp pkg/dem/WirePM.cpp
+    preprocessing/dem/SimpleShear.cpp preprocessing/dem/TriaxialTest.cpp
+)
+if [[ "${YADE_EXT_FULL_YADE:-0}" != 1 ]]; then
+    YADE_CMAKE_OPTIONS+=("-DYADE_EXT_EXCLUDE_SOURCES=$(IFS=,; echo "${YADE_EXCLUDED_SOURCES[*]}")")
+fi
+
 YADE_CACHE_ROOT="${YADE_EXT_CACHE:-/var/cache/yade_ext}"
 # Patches applied to YADE's source before the build (tools/yade-patches/*.patch, in name order; each
 # says why in its own comments). They are part of the cache key: a changed patch set builds anew.
