@@ -28,7 +28,7 @@ YADE_CMAKE_OPTIONS=(
 # mortar, wire, the triaxial and periodic controllers...) and two preprocessors. What stays is what our
 # scenes use (NewtonIntegrator, ScGeom, the Ig2 of spheres, facets, walls and boxes, FrictPhys, Hertz-Mindlin
 # for the LIGGGHTS comparison) and everything YADE's own core, Shop, utils and Python wrapper include.
-# This takes about 700 of the build's 3100 CPU-s. YADE_EXT_FULL_YADE=1 builds all of YADE instead (another
+# This takes about 800 of the build's 3135 CPU-s (-25 %). YADE_EXT_FULL_YADE=1 builds all of YADE instead (another
 # cache key, so the two builds live side by side; export it for every tools/*.sh run).
 YADE_EXCLUDED_SOURCES=(
     pkg/dem/BubbleMat.cpp pkg/dem/CapillarityEngine.cpp pkg/dem/CapillaryPhysDelaunay.cpp
