@@ -26,6 +26,7 @@ BAD = {
         ("compactionEnergy", 0.0), ("compactionEnergy", -1.0), ("impactVelocity", -5.0), ("impactVelocity", 0.0),
         ("impactVelocity", float("nan")), ("maxTime", 0.0), ("maxTime", -1e-3), ("dt", -1e-9), ("dt", 1.0), ("timestepFactor", 0.0),
         ("sampleInterval", 0.0), ("sampleInterval", 1.0), ("stopCriterion", "never"), ("afterReleaseTransits", -1.0),
+        ("contactLoop", "fast"),
     ],
     "piston_die": [
         ("case", "F"), ("nParticles", 1), ("nParticles", 3.5), ("radius", 0.0), ("adhesion", "yes"),
@@ -40,7 +41,7 @@ BAD = {
         ("seed", -1), ("smallFraction", 1.1), ("smallRadiusMin", 0.0), ("smallRadiusMin", 1.2), ("steelFraction", -0.3),
         ("friction", 0), ("frictionModel", "viscous"), ("adhesion", None), ("compactionEnergy", 0.0), ("impactVelocity", -5.0), ("maxTime", 0.0),
         ("dt", -1e-9), ("timestepFactor", 0.0), ("sampleInterval", 0.0), ("sampleInterval", 2e-3), ("vtkInterval", -1e-6),
-        ("stopCriterion", "never"), ("afterRelease", -1e-6),
+        ("stopCriterion", "never"), ("afterRelease", -1e-6), ("contactLoop", "fast"),
     ],
     "die3d": [
         ("mode", "fast"), ("die", "hexagon"), ("dieStl", "/nonexistent.stl"), ("dieStl", 3), ("dieMesh", "x"),

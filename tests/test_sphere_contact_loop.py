@@ -233,3 +233,50 @@ def test_stored_die_reference_holds_on_our_loop():
     from yade_ext import regression
     summary, _ = regression.run_and_compare("die_3d", "qs_small", contactLoop="own")
     assert summary["completed"]
+
+
+def _scenario_states(build, defaults, contact_loop, steps, **overrides):
+    """Positions and velocities of every body after each 1000 of ``steps`` steps of a scenario's scene
+    built with ``contact_loop``."""
+    import types
+    from yade import O
+    build(types.SimpleNamespace(**dict(defaults, contactLoop=contact_loop, **overrides)))
+    assert (engines.CONTACT_LOOP_LABEL in [e.label for e in O.engines]) == (contact_loop == "own")
+    states = []
+    for _ in range(steps // 1000):
+        runner.run_steps(1000)
+        states.append([tuple(b.state.pos) + tuple(b.state.vel) for b in O.bodies])
+    return np.array(states)
+
+
+def _assert_follows(own, generic, rtol):
+    """Positions and velocities of ``own`` within rtol of each one's largest value in ``generic``."""
+    for k, name in ((slice(0, 3), "positions"), (slice(3, 6), "velocities")):
+        scale = np.abs(generic[:, :, k]).max()
+        assert scale > 0
+        assert_allclose(own[:, :, k], generic[:, :, k], rtol=0, atol=rtol * scale, err_msg=name)
+
+
+def test_paper_a_chain_follows_the_generic_path_to_the_bit():
+    """The 1D chain (scenarios/chain.py, contactLoop='own', with adhesion) over 10 000 steps: each particle
+    has two contacts, and a sum of two terms does not depend on its order, so the loop must give the
+    generic path's trajectories to the last bit with 1 thread (1e-12 of their scale with 2)."""
+    from yade_ext.scenarios import chain
+    generic = _scenario_states(chain.build, chain.DEFAULTS, "generic", 10000, nParticles=60, adhesion=True)
+    own = _scenario_states(chain.build, chain.DEFAULTS, "own", 10000, nParticles=60, adhesion=True)
+    assert np.abs(generic[-1, :60, 3]).max() > 0, "the shock must have entered the chain"
+    if TWO_THREADS:
+        _assert_follows(own, generic, 1e-12)
+    else:
+        assert np.array_equal(own, generic)
+
+
+def test_paper_d_hex_assembly_follows_the_generic_path():
+    """The 2D hexagonal assembly (scenarios/assembly2d, contactLoop='own', friction and adhesion) struck by
+    its hammer, over 10 000 steps: within the issue's 1e-9 of each quantity's scale (six contacts a
+    particle: the order of their sum differs; measured 4e-12)."""
+    from yade_ext.scenarios import assembly2d
+    kw = dict(friction=True, adhesion=True, widthRadii=12.0, nRows=12)
+    generic = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "generic", 10000, **kw)
+    own = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "own", 10000, **kw)
+    _assert_follows(own, generic, 1e-9)

@@ -61,6 +61,18 @@ MIN_BODIES_PER_THREAD = int(_env_min_bodies) if _env_min_bodies is not None else
 
 CONTACT_LOOPS = ("generic", "own")
 CONTACT_LOOP_LABEL = "sphereContactLoop"
+#: groupMask of the bodies that are not particles (tools, walls) in a scene whose particles keep YADE's
+#: default mask 1: SphereContactLoop takes the pairs of mask-1 spheres and needs every other body to
+#: differ from 1 while sharing its bit (so that the collider still gives their contacts with particles).
+NON_PARTICLE_MASK = 3
+
+
+def mark_non_particles(ids):
+    """Give the bodies ``ids`` (tools, walls) NON_PARTICLE_MASK, as contact_loop='own' needs; with the
+    generic path this changes no contact (every pair that met before still shares a bit)."""
+    from yade import O
+    for i in ids:
+        O.bodies[i].groupMask = NON_PARTICLE_MASK
 
 
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,

@@ -38,6 +38,7 @@ DEFAULTS = params.Defaults(
     stopCriterion="release",  # 'release' or 'time' (see module doc)
     afterReleaseTransits=2.0,
     maxTime=2e-3,            # [s] hard limit
+    contactLoop="generic",   # particle contacts: 'generic' (YADE's InteractionLoop) or 'own' (cpp/SphereContactLoop.hpp)
 )
 
 STOP_CRITERIA = ("release", "time")
@@ -77,6 +78,7 @@ PARAMETER_RANGES = dict(
     sampleInterval=params.interval(0, "maxTime", low_open=True),
     stopCriterion=params.OneOf(*STOP_CRITERIA),
     afterReleaseTransits=params.non_negative(),
+    contactLoop=params.OneOf(*engines.CONTACT_LOOPS),
 )
 
 
@@ -132,7 +134,10 @@ def build(p):
     tool = builders.add_loading_element(0.0, mass, p.impactVelocity, tool_mat, radii[0], label="tool")
     dead_end = builders.add_dead_end(x0[-1] + radii[-1])
     series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
-    O.engines = engines.standard_engines(extra=[series.engine])
+    loop = getattr(p, "contactLoop", "generic")
+    if loop == "own":
+        engines.mark_non_particles([tool, dead_end])
+    O.engines = engines.standard_engines(extra=[series.engine], contact_loop=loop)
     O.dt = timestep.scene_time_step(p, coordination=2)
     O.trackEnergy = True
     return dict(ids=ids, tool=tool, dead_end=dead_end, x0=x0, radii=np.array(radii), kind=kind, gaps=np.array(gaps),

@@ -1,6 +1,6 @@
 """2D assembly parameters: the cases and stop criteria, DEFAULTS, their allowed values
 (PARAMETER_RANGES, :func:`check`), the container's width and walls, the stored regression references."""
-from ... import materials, params
+from ... import engines, materials, params
 
 CASES = ("hex", "random", "nonhomog")
 STOP_CRITERIA = ("release", "time")
@@ -28,6 +28,7 @@ DEFAULTS = params.Defaults(
     stopCriterion="release",
     afterRelease=5e-6,        # [s] recorded after the hammer left the assembly
     maxTime=1e-3,             # [s] hard limit
+    contactLoop="generic",    # particle contacts: 'generic' (YADE's InteractionLoop) or 'own' (cpp/SphereContactLoop.hpp)
 )
 
 #: Stored regression references (yade_ext.regression; tools/make_reference.sh assembly_2d).
@@ -80,6 +81,7 @@ PARAMETER_RANGES = dict(
     vtkInterval=params.non_negative(),  # 0 = no snapshots
     stopCriterion=params.OneOf(*STOP_CRITERIA),
     afterRelease=params.non_negative(),
+    contactLoop=params.OneOf(*engines.CONTACT_LOOPS),
 )
 
 
