@@ -1,5 +1,6 @@
 #include "ParticleRecorder.hpp"
 #include "ElastoPlasticAdhesive.hpp"
+#include "SphereContactLoop.hpp"
 #include <core/Clump.hpp>
 #include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
@@ -28,6 +29,7 @@ namespace {
 	}
 	// Deformation of a contact: its overlap while closed, its permanent deformation once open.
 	Real contactDeformation(const ElastoPlasticAdhesivePhys& p, bool closed) { return closed ? math::max(p.overlap, Real(0)) : (p.yielded ? p.residualOverlap : Real(0)); }
+	template <class V> Real contactDeformation(const V& v, bool closed) { return closed ? math::max(v.overlap, Real(0)) : (v.yielded ? v.residualOverlap : Real(0)); }
 }
 
 void ParticleRecorder::action()
@@ -67,6 +69,9 @@ void ParticleRecorder::action()
 		const auto* p = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		if (p) addShare(I->getId1(), I->getId2(), contactDeformation(*p, p->branch != 0));
 	}
+	// the particle pairs of our own contact loop, which are not in the container (contactLoop='own')
+	if (const auto* loop = SphereContactLoop::of(*scene))
+		loop->forEachContactState([&](Body::id_t id1, Body::id_t id2, const auto& v, bool closed) { addShare(id1, id2, contactDeformation(v, closed)); });
 	// contacts whose interaction was deleted keep their permanent deformation
 	for (const auto& e : scene->engines) {
 		const auto* loop = dynamic_cast<const InteractionLoop*>(e.get());

@@ -126,6 +126,20 @@ public:
 
 	boost::python::dict contacts() const;
 	int                 countSeparated() const;
+	//! f(id1, id2, variables, closed) for every pair with a contact or a history (what the generic path keeps as
+	//! its interactions and the law's separated contacts): the pair list's in its order, then the parked pairs
+	//! of current bodies. For the recorders (between steps or in a serial engine).
+	template <class F> void forEachContactState(F&& f) const
+	{
+		for (size_t k = 0; k < pairList.size(); ++k) {
+			const Pair& p = pairList[k];
+			if (p.active || p.hasHistory) f(p.id1, p.id2, pairRecords[k].v, p.active && pairRecords[k].v.branch != 0);
+		}
+		for (const auto& q : parked) {
+			if (!isCurrent(q.second)) continue;
+			f(q.second.body1.lock()->id, q.second.body2.lock()->id, q.second.v, q.second.active && q.second.v.branch != 0);
+		}
+	}
 
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SphereContactLoop,GlobalEngine,"The contacts between particles (standalone spheres of :yref:`ElastoPlasticAdhesiveMat` sharing one groupMask) in flat arrays with a neighbour list of its own: the work of the collider, :yref:`InteractionLoop`, Ig2_Sphere_Sphere_ScGeom, the Ip2 and :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive` for those pairs, with the same per-contact arithmetic (cpp/ContactStep.hpp). Put it after the collider and before InteractionLoop, which handles every other contact (the collider is set to skip particle pairs). Energies, faults, history across separation and O.save/O.load as on the generic path; the law's ``keepSeparated`` and ``slidingStopFraction`` are read from the scene's Law2. See cpp/SphereContactLoop.hpp.",

@@ -237,16 +237,18 @@ def test_stored_die_reference_holds_on_our_loop():
 
 def _scenario_states(build, defaults, contact_loop, steps, **overrides):
     """Positions and velocities of every body after each 1000 of ``steps`` steps of a scenario's scene
-    built with ``contact_loop``."""
+    built with ``contact_loop``, and the deformation its ParticleRecorder recorded (each particle's share
+    of its contacts' overlaps, or of their permanent deformation once open: on our loop, read from its
+    pairs, which are not in the interaction container) at every sample."""
     import types
     from yade import O
-    build(types.SimpleNamespace(**dict(defaults, contactLoop=contact_loop, **overrides)))
+    h = build(types.SimpleNamespace(**dict(defaults, contactLoop=contact_loop, **overrides)))
     assert (engines.CONTACT_LOOP_LABEL in [e.label for e in O.engines]) == (contact_loop == "own")
     states = []
     for _ in range(steps // 1000):
         runner.run_steps(1000)
         states.append([tuple(b.state.pos) + tuple(b.state.vel) for b in O.bodies])
-    return np.array(states)
+    return np.array(states), h["series"].arrays()["deformation"]
 
 
 def _assert_follows(own, generic, rtol):
@@ -262,13 +264,15 @@ def test_paper_a_chain_follows_the_generic_path_to_the_bit():
     has two contacts, and a sum of two terms does not depend on its order, so the loop must give the
     generic path's trajectories to the last bit with 1 thread (1e-12 of their scale with 2)."""
     from yade_ext.scenarios import chain
-    generic = _scenario_states(chain.build, chain.DEFAULTS, "generic", 10000, nParticles=60, adhesion=True)
-    own = _scenario_states(chain.build, chain.DEFAULTS, "own", 10000, nParticles=60, adhesion=True)
+    generic, deformation_generic = _scenario_states(chain.build, chain.DEFAULTS, "generic", 10000, nParticles=60, adhesion=True)
+    own, deformation_own = _scenario_states(chain.build, chain.DEFAULTS, "own", 10000, nParticles=60, adhesion=True)
     assert np.abs(generic[-1, :60, 3]).max() > 0, "the shock must have entered the chain"
+    assert deformation_generic.max() > 0
     if TWO_THREADS:
         _assert_follows(own, generic, 1e-12)
     else:
         assert np.array_equal(own, generic)
+    assert_allclose(deformation_own, deformation_generic, rtol=0, atol=1e-12 * deformation_generic.max())
 
 
 def test_paper_d_hex_assembly_follows_the_generic_path():
@@ -277,6 +281,29 @@ def test_paper_d_hex_assembly_follows_the_generic_path():
     particle: the order of their sum differs; measured 4e-12)."""
     from yade_ext.scenarios import assembly2d
     kw = dict(friction=True, adhesion=True, widthRadii=12.0, nRows=12)
-    generic = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "generic", 10000, **kw)
-    own = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "own", 10000, **kw)
+    generic, deformation_generic = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "generic", 10000, **kw)
+    own, deformation_own = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "own", 10000, **kw)
     _assert_follows(own, generic, 1e-9)
+    assert deformation_generic.max() > 0
+    assert_allclose(deformation_own, deformation_generic, rtol=0, atol=1e-9 * deformation_generic.max())
+
+
+def test_recorded_deformation_counts_the_loops_separated_contacts():
+    """After the hammer of a small random 2D assembly (friction, adhesion) has left, contacts have opened
+    with permanent deformation: the ParticleRecorder's deformation must count them from our loop's pairs
+    (those still in its list and those parked outside it) as it counts the generic path's interactions and
+    the law's separated contacts. The run is bit for bit the generic path's until 3.4e-5 s (then the
+    rounding of a reordered sum grows chaotically, measured): compared up to 3e-5 s, with opened contacts."""
+    import types
+    from yade import O
+    from yade_ext.scenarios import assembly2d
+    kw = dict(case="random", nParticles=16, widthRadii=8.0, friction=True, adhesion=True, stopCriterion="time", maxTime=3e-5)
+    out = {}
+    for loop in ("generic", "own"):
+        h, series, _, _ = assembly2d.run(types.SimpleNamespace(**dict(assembly2d.DEFAULTS, contactLoop=loop, **kw)))
+        out[loop] = series["deformation"]
+        if loop == "own":
+            separated = next(e for e in O.engines if e.label == engines.CONTACT_LOOP_LABEL).countSeparated()
+    assert separated > 0, "contacts must have opened with a history"
+    assert out["generic"].max() > 0
+    assert_allclose(out["own"], out["generic"], rtol=0, atol=1e-12 * out["generic"].max())
