@@ -103,7 +103,7 @@ namespace epa {
 		if (a0 <= 0) return { R(0), R(0) };
 		const R s = (h0 - h) * k.Estar / (R(2) * k.p0 * a0);
 		if (s >= R(1)) return { R(0), R(0) };
-		if (s <= R(0)) return { pi<R>() * k.p0 * a0 * a0, a0 }; // = Fp(h0): continuous with plastic loading
+		if (s <= R(0)) return { pi<R>() * k.p0 * a0 * a0, a0, a0, R(0), R(1), pi<R>() / R(2) }; // = Fp(h0): continuous with plastic loading (x = 1)
 		const R x     = std::sqrt(R(1) - s * s); // a / a0
 		const R asinX = std::asin(x);
 		return { R(2) * k.p0 * a0 * a0 * (asinX - x * s), a0 * x, a0, s, x, asinX };

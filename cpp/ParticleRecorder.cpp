@@ -28,8 +28,8 @@ namespace {
 		return b && dynamic_cast<const Sphere*>(b->shape.get());
 	}
 	// Deformation of a contact: its overlap while closed, its permanent deformation once open.
-	Real contactDeformation(const ElastoPlasticAdhesivePhys& p, bool closed) { return closed ? math::max(p.overlap, Real(0)) : (p.yielded ? p.residualOverlap : Real(0)); }
-	template <class V> Real contactDeformation(const V& v, bool closed) { return closed ? math::max(v.overlap, Real(0)) : (v.yielded ? v.residualOverlap : Real(0)); }
+	// (of an ElastoPlasticAdhesivePhys or of SphereContactLoop's per-pair variables: the same members)
+	template <class C> Real contactDeformation(const C& c, bool closed) { return closed ? math::max(c.overlap, Real(0)) : (c.yielded ? c.residualOverlap : Real(0)); }
 }
 
 void ParticleRecorder::action()

@@ -134,10 +134,9 @@ def build(p):
     tool = builders.add_loading_element(0.0, mass, p.impactVelocity, tool_mat, radii[0], label="tool")
     dead_end = builders.add_dead_end(x0[-1] + radii[-1])
     series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
-    loop = getattr(p, "contactLoop", "generic")
-    if loop == "own":
+    if p.contactLoop == "own":
         engines.mark_non_particles([tool, dead_end])
-    O.engines = engines.standard_engines(extra=[series.engine], contact_loop=loop)
+    O.engines = engines.standard_engines(extra=[series.engine], contact_loop=p.contactLoop)
     O.dt = timestep.scene_time_step(p, coordination=2)
     O.trackEnergy = True
     return dict(ids=ids, tool=tool, dead_end=dead_end, x0=x0, radii=np.array(radii), kind=kind, gaps=np.array(gaps),

@@ -58,10 +58,9 @@ def build(p):
                                           half_extents=(W / 2, R, R))
     series = recorders.ParticleSeries(ids + [hammer, walls["left"], walls["right"], walls["bottom"]], p.sampleInterval,
                                       every_step=getattr(p, "sampleEveryStep", False))  # every step: for tests
-    loop = getattr(p, "contactLoop", "generic")
-    if loop == "own":
+    if p.contactLoop == "own":
         engines.mark_non_particles([hammer] + list(walls.values()))
-    O.engines = engines.standard_engines(extra=[series.engine], contact_loop=loop)
+    O.engines = engines.standard_engines(extra=[series.engine], contact_loop=p.contactLoop)
     O.dt = timestep.scene_time_step(p, coordination=6)
     O.trackEnergy = True
     return dict(ids=ids, hammer=hammer, walls=walls, x0=x, y0=y, radii=r, kind=kind, rows=rows, width=W, face0=face,
