@@ -72,9 +72,10 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 	if (lawRecorded) {
 		for (const auto& e : entries)
 			addContact(e.phys, -1, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, e.contactPoint);
-	} else
+	} else {
+		const SphereContactLoop* mirrorsOf = SphereContactLoop::of(*scene); // its contacts mirrored in the container: below
 		for (const auto& I : *scene->interactions) {
-			if (!I->isReal()) continue;
+			if (!I->isReal() || (mirrorsOf && mirrorsOf->holds(I->getId1(), I->getId2()))) continue;
 			auto* phys = asClass<ElastoPlasticAdhesivePhys>(I->phys.get());
 			if (!phys) continue;
 			phys->bulkForce = phys->bulkStiffness = 0;
@@ -82,6 +83,7 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 			if (!geom || !phys->valid) continue;
 			addContact(phys, -1, I->getId1(), I->getId2(), geom->penetrationDepth, phys->contactRadius, geom->normal, geom->contactPoint);
 		}
+	}
 	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each): as the
 	// loop recorded them (in its pairs' order; it has set their bulk force to 0), or by a walk of its records.
 	// A sphere pair's contact point is not needed (only a flat body takes a torque).

@@ -10,6 +10,7 @@
 *************************************************************************/
 #pragma once
 
+#include "ContactStep.hpp"
 #include "ElastoPlasticAdhesiveFormulas.hpp"
 #include <core/Body.hpp>
 #include <core/Dispatching.hpp>
@@ -57,6 +58,11 @@ public:
 	epa::NormalHistory<Real> history() const { return { maxOverlap, yielded }; }
 	//! Copy the history (and accumulated energies) of another contact of the same pair.
 	void resumeFrom(const ElastoPlasticAdhesivePhys& old);
+	//! The history and outputs as epa::advanceContact's plain variables (their normalForce left 0: a step
+	//! computes it), and back (normalForce as the vector along ``normal``, on body 2). The Law2 and
+	//! SphereContactLoop's exchange with the interaction container use these two.
+	epa::ContactVariables<Real, Vector3r> variables() const;
+	void                                  storeVariables(const epa::ContactVariables<Real, Vector3r>& v, const Vector3r& normal);
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(ElastoPlasticAdhesivePhys,FrictPhys,"Physics of an :yref:`ElastoPlasticAdhesiveMat` contact: pair constants computed once by the Ip2 and the history ($h_0$, $a_0$, yielded, energies) that the law keeps across separation. :yref:`normalForce<NormShearPhys.normalForce>` and :yref:`shearForce<NormShearPhys.shearForce>` are those applied on body 2; :yref:`kn<NormPhys.kn>` is the current tangent normal stiffness, :yref:`ks<NormShearPhys.ks>` $=8G^*a$.",
 		// pair constants

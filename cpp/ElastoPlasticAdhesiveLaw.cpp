@@ -29,55 +29,53 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyId
 }
 
 // ------------------------------------------------------------------ Law2: the law
-namespace {
-	// The Phys's history and outputs as the plain variables of epa::advanceContact, and back.
-	epa::ContactVariables<Real, Vector3r> variablesOf(const ElastoPlasticAdhesivePhys& p)
-	{
-		epa::ContactVariables<Real, Vector3r> v;
-		v.shearForce            = p.shearForce;
-		v.ks                    = p.ks;
-		v.yielded               = p.yielded;
-		v.maxOverlap            = p.maxOverlap;
-		v.maxContactRadius      = p.maxContactRadius;
-		v.residualOverlap       = p.residualOverlap;
-		v.plasticDissipation    = p.plasticDissipation;
-		v.adhesionWork          = p.adhesionWork;
-		v.frictionDissipation   = p.frictionDissipation;
-		v.prevOverlap           = p.prevOverlap;
-		v.prevAdhesionForce     = p.prevAdhesionForce;
-		v.overlap               = p.overlap;
-		v.contactRadius         = p.contactRadius;
-		v.branch                = p.branch;
-		v.normalForceNoAdhesion = p.normalForceNoAdhesion;
-		v.adhesionForce         = p.adhesionForce;
-		v.kn                    = p.kn;
-		v.elasticEnergy         = p.elasticEnergy;
-		return v;
-	}
+// The Phys's history and outputs as the plain variables of epa::advanceContact, and back.
+epa::ContactVariables<Real, Vector3r> ElastoPlasticAdhesivePhys::variables() const
+{
+	epa::ContactVariables<Real, Vector3r> v;
+	v.shearForce            = shearForce;
+	v.ks                    = ks;
+	v.yielded               = yielded;
+	v.maxOverlap            = maxOverlap;
+	v.maxContactRadius      = maxContactRadius;
+	v.residualOverlap       = residualOverlap;
+	v.plasticDissipation    = plasticDissipation;
+	v.adhesionWork          = adhesionWork;
+	v.frictionDissipation   = frictionDissipation;
+	v.prevOverlap           = prevOverlap;
+	v.prevAdhesionForce     = prevAdhesionForce;
+	v.overlap               = overlap;
+	v.contactRadius         = contactRadius;
+	v.branch                = branch;
+	v.normalForceNoAdhesion = normalForceNoAdhesion;
+	v.adhesionForce         = adhesionForce;
+	v.kn                    = kn;
+	v.elasticEnergy         = elasticEnergy;
+	return v;
+}
 
-	void storeVariables(ElastoPlasticAdhesivePhys& p, const epa::ContactVariables<Real, Vector3r>& v, const Vector3r& normal)
-	{
-		p.shearForce            = v.shearForce;
-		p.ks                    = v.ks;
-		p.yielded               = v.yielded;
-		p.maxOverlap            = v.maxOverlap;
-		p.maxContactRadius      = v.maxContactRadius;
-		p.residualOverlap       = v.residualOverlap;
-		p.plasticDissipation    = v.plasticDissipation;
-		p.adhesionWork          = v.adhesionWork;
-		p.frictionDissipation   = v.frictionDissipation;
-		p.prevOverlap           = v.prevOverlap;
-		p.prevAdhesionForce     = v.prevAdhesionForce;
-		p.overlap               = v.overlap;
-		p.contactRadius         = v.contactRadius;
-		p.branch                = v.branch;
-		p.normalForceNoAdhesion = v.normalForceNoAdhesion;
-		p.adhesionForce         = v.adhesionForce;
-		p.kn                    = v.kn;
-		p.elasticEnergy         = v.elasticEnergy;
-		p.normalForce           = v.normalForce * normal;
-	}
-} // namespace
+void ElastoPlasticAdhesivePhys::storeVariables(const epa::ContactVariables<Real, Vector3r>& v, const Vector3r& normal)
+{
+	shearForce            = v.shearForce;
+	ks                    = v.ks;
+	yielded               = v.yielded;
+	maxOverlap            = v.maxOverlap;
+	maxContactRadius      = v.maxContactRadius;
+	residualOverlap       = v.residualOverlap;
+	plasticDissipation    = v.plasticDissipation;
+	adhesionWork          = v.adhesionWork;
+	frictionDissipation   = v.frictionDissipation;
+	prevOverlap           = v.prevOverlap;
+	prevAdhesionForce     = v.prevAdhesionForce;
+	overlap               = v.overlap;
+	contactRadius         = v.contactRadius;
+	branch                = v.branch;
+	normalForceNoAdhesion = v.normalForceNoAdhesion;
+	adhesionForce         = v.adhesionForce;
+	kn                    = v.kn;
+	elasticEnergy         = v.elasticEnergy;
+	normalForce           = v.normalForce * normal;
+}
 
 bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
@@ -105,7 +103,7 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 	const Vector3r du = contactPointShear(*geom, *I);
 	Vector3r       FtRotated(phys->shearForce);
 	geom->rotate(FtRotated);
-	auto                    v = variablesOf(*phys);
+	auto                    v = phys->variables();
 	epa::StepEnergies<Real> e;
 	const auto              inverseMass = [&]() {
                 const Body& b1 = *Body::byId(id1, scene);
@@ -122,7 +120,7 @@ bool Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::go(shared_ptr<
 		phys->normalForce = phys->shearForce = Vector3r::Zero();
 		return true;
 	}
-	storeVariables(*phys, v, geom->normal);
+	phys->storeVariables(v, geom->normal);
 	if (track) {
 		if (status == epa::StepStatus::Closed) {
 			scene->energy->add(e.elastic, epa::elasticStoredName(), elasticIx, /*reset every step*/ true);

@@ -64,13 +64,14 @@ void ParticleRecorder::action()
 		if (id1 < static_cast<int>(column.size()) && column[id1] >= 0) data[base + column[id1] * nValues + 9] += share1 * def;
 		if (id2 < static_cast<int>(column.size()) && column[id2] >= 0) data[base + column[id2] * nValues + 9] += share2 * def;
 	};
+	const auto* ownLoop = SphereContactLoop::of(*scene); // its contacts mirrored in the container are read from it below
 	for (const auto& I : *scene->interactions) {
-		if (!I->isReal()) continue;
+		if (!I->isReal() || (ownLoop && ownLoop->holds(I->getId1(), I->getId2()))) continue;
 		const auto* p = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		if (p) addShare(I->getId1(), I->getId2(), contactDeformation(*p, p->branch != 0));
 	}
 	// the particle pairs of our own contact loop, which are not in the container (contactLoop='own')
-	if (const auto* loop = SphereContactLoop::of(*scene))
+	if (const auto* loop = ownLoop)
 		loop->forEachContactState([&](Body::id_t id1, Body::id_t id2, const auto& v, bool closed) { addShare(id1, id2, contactDeformation(v, closed)); });
 	// contacts whose interaction was deleted keep their permanent deformation
 	for (const auto& e : scene->engines) {

@@ -100,8 +100,18 @@ void SphereContactLoop::newContact(size_t k)
 
 void SphereContactLoop::action()
 {
+	takeBackMirrors(); // the contacts read since the last step leave the container
 	if (!ready || restorePending) {
-		setUp();
+		try {
+			setUp();
+		} catch (const SceneNotSupported& e) {
+			if (!automatic || ready) throw;
+			// contact_loop='auto': the generic path takes every contact, this engine does nothing from now on
+			genericBecause = e.what();
+			dead           = true;
+			LOG_INFO("SphereContactLoop (automatic): the generic InteractionLoop takes every contact: " << genericBecause);
+			return;
+		}
 		if (restorePending) restoreSaved();
 	}
 	if (!gather()) { // a particle was added, erased, replaced or resized

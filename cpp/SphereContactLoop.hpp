@@ -9,6 +9,7 @@
 #include <core/GlobalEngine.hpp>
 #include <boost/weak_ptr.hpp>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace yade {
 
@@ -41,8 +42,14 @@ class Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive;
       (non-finite overlap or force, an invalid material) to ElastoPlasticAdhesiveFaultCheck; the
       contacts are saved by O.save and continue identically after O.load.
     - Reading: contacts() (one dict of lists), contactCount; StabilityCheck and StateArrays read the
-      contacts of this engine as they read the interaction container. O.interactions does not
-      hold particle-particle contacts while this engine runs. */
+      contacts of this engine as they read the interaction container.
+    - O.interactions on demand (SphereContactLoopMirror.cpp): between steps, or from an engine of the
+      step, the contacts a reader asks for are put into the interaction container as ordinary
+      interactions (ScGeom + ElastoPlasticAdhesivePhys, the state after the last step), which the next
+      step takes out again before anything uses them, leaving the container's other interactions in
+      their order (reading changes no trajectory). A mirrored contact the user erased is a contact
+      erased: it ends, its history stays, as on the generic path. yade_ext/interactions_view.py makes
+      O.interactions, Body.intrs() and O.save ask for what they read. */
 class SphereContactLoop : public GlobalEngine {
 public:
 	using Variables = epa::ContactVariables<Real, Vector3r>;
@@ -80,6 +87,11 @@ public:
 		boost::weak_ptr<Body> body1, body2;
 	};
 
+	//! What the scene has that this engine cannot take (periodic cell, groupMasks): with ``automatic``, the
+	//! engine then leaves every contact to the InteractionLoop instead of raising.
+	struct SceneNotSupported : std::invalid_argument {
+		using std::invalid_argument::invalid_argument;
+	};
 	void action() override;
 	void preSave(SphereContactLoop&);
 	void postLoad(SphereContactLoop&);
@@ -126,6 +138,15 @@ public:
 
 	boost::python::dict contacts() const;
 	int                 countSeparated() const;
+	//! Whether both bodies are particles of this engine (their contact is held here; one in the container
+	//! is a mirror: readers of the container skip it, or they count the contact twice).
+	bool holds(Body::id_t id1, Body::id_t id2) const { return ready && particlePair(id1, id2); }
+	//! Put contacts into the interaction container until the next step (SphereContactLoopMirror.cpp): the pair's,
+	//! body id1's (id2 < 0), or all (id1 < 0). The current scene's engine; nothing without one.
+	static void syncInteractions(long id1, long id2);
+	void        mirrorPair(Body::id_t id1, Body::id_t id2);
+	void        mirrorBody(Body::id_t id);
+	void        mirrorAll();
 	//! f(id1, id2, variables, closed) for every pair with a contact or a history (what the generic path keeps as
 	//! its interactions and the law's separated contacts): the pair list's in its order, then the parked pairs
 	//! of current bodies. For the recorders (between steps or in a serial engine).
@@ -145,6 +166,8 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SphereContactLoop,GlobalEngine,"The contacts between particles (standalone spheres of :yref:`ElastoPlasticAdhesiveMat` sharing one groupMask) in flat arrays with a neighbour list of its own: the work of the collider, :yref:`InteractionLoop`, Ig2_Sphere_Sphere_ScGeom, the Ip2 and :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive` for those pairs, with the same per-contact arithmetic (cpp/ContactStep.hpp). Put it after the collider and before InteractionLoop, which handles every other contact (the collider is set to skip particle pairs). Energies, faults, history across separation and O.save/O.load as on the generic path; the law's ``keepSeparated`` and ``slidingStopFraction`` are read from the scene's Law2. See cpp/SphereContactLoop.hpp.",
 		((Real,skin,0,,"Skin $s$ of the neighbour list [m]: pairs closer than $r_1+r_2+s$ are listed, and the list is rebuilt when a particle has moved $s/2$ since the last build. 0 = 0.3 x the smallest particle radius. Must be >= 0."))
 		((int,particleMask,0,,"groupMask of the particles handled here; 0 = the mask of the standalone spheres of ElastoPlasticAdhesiveMat (they must then share one)."))
+		((bool,automatic,false,Attr::noSave,"Chosen by ``engines.standard_engines(contact_loop='auto')``: if at its first step the scene is one this engine cannot take (a periodic cell, particles of different groupMasks, other bodies whose groupMask would make the collider skip their contacts), it leaves every contact to the InteractionLoop (the generic path; it sets itself :yref:`dead<Engine.dead>` and says why in ``genericBecause``) instead of raising. Not kept by O.save: the choice is made once, at the first step."))
+		((std::string,genericBecause,"",(Attr::readonly|Attr::noSave),"Why an ``automatic`` engine left the scene's contacts to the InteractionLoop ('' while it handles them)."))
 		((long,rebuilds,0,(Attr::readonly|Attr::noSave),"Neighbour-list builds so far."))
 		((int,pairCount,0,(Attr::readonly|Attr::noSave),"Pairs in the neighbour list."))
 		((int,contactCount,0,(Attr::readonly|Attr::noSave),"Pairs in contact (real interactions on the generic path) after the last step."))
@@ -158,6 +181,8 @@ public:
 		/*ctor*/,
 		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy, bulkForce (of BulkResponse, [N]).")
 		.def("countSeparated",&SphereContactLoop::countSeparated,"Histories kept for separated pairs that left the neighbour list.")
+		.def("syncInteractions",&SphereContactLoop::syncInteractions,(boost::python::arg("id1")=-1,boost::python::arg("id2")=-1),"Put the particle contacts of the current scene's SphereContactLoop into O.interactions until the next step, as ordinary interactions (:yref:`ScGeom`, :yref:`ElastoPlasticAdhesivePhys`; the state after the last step, ``iterMadeReal`` and ``shearInc`` not kept): all of them, those of body ``id1``, or the pair (``id1``, ``id2``). Reading ``O.interactions`` or ``Body.intrs()`` from Python does this for what it reads (yade_ext/interactions_view.py); call it before YADE's C++ utilities that read the container (``utils.getStress``, ``avgNumInteractions``...). Between steps or from an engine of the step, not while O.run() runs in another thread. Erasing a mirrored contact ends it (its history kept, as on the generic path); other changes to it are not taken back.")
+		.staticmethod("syncInteractions")
 	);
 	// clang-format on
 	DECLARE_LOGGER;
@@ -193,14 +218,30 @@ private:
 	int       maskUsed = 0;
 	size_t    bodiesSeen = 0;
 	bool      ready = false, restorePending = false;
+	// the contacts put into the interaction container since the last step (SphereContactLoopMirror.cpp)
+	std::unordered_set<long long>         mirrored;
+	bool                                  allMirrored = false;
+	// pair index by key and the pairs of each particle (CSR), built on demand for the current pair list
+	std::unordered_map<long long, size_t> pairIndex;
+	std::vector<size_t>                   pairsOfStart, pairsOf;
+	bool                                  pairIndexValid = false;
 	int       elasticIx = -1, plasticIx = -1, adhesionIx = -1, frictionIx = -1;
 
+	bool particlePair(Body::id_t id1, Body::id_t id2) const
+	{
+		return id1 >= 0 && id2 >= 0 && id1 < (Body::id_t)localOf.size() && id2 < (Body::id_t)localOf.size() && localOf[id1] >= 0 && localOf[id2] >= 0;
+	}
 	static long long key(Body::id_t a, Body::id_t b) { return (static_cast<long long>(a) << 32) | static_cast<unsigned int>(b); }
 	void             setUp();                         // particles, collider mask, import of the generic path's contacts
 	bool             gather();                        // false if the particle set changed
 	bool             needsRebuild() const;
 	void             rebuild();                       // the neighbour list, keeping every pair's state
-	void             importGenericContacts();
+	void             importGenericContacts(bool takeState); // takeState false: drop them (mirrors of a saved run)
+	void             removeParticlePairs();           // from the container, keeping the others' order
+	void             takeBackMirrors();
+	void             mirror(size_t k);
+	void             indexPairs();
+	void             checkSyncAllowed() const;
 	void             restoreSaved();
 	void             setConstants(size_t k);          // pair constants from the generic path's Ip2
 	void             newContact(size_t k);            // a contact starts: constants, resumed history

@@ -13,38 +13,24 @@ namespace yade {
 
 // Contacts the generic path made between particles (a run started without this engine, a scene
 // loaded from such a run): their state is parked for rebuild() and the interactions leave the container.
-void SphereContactLoop::importGenericContacts()
+// With takeState false (a scene saved by this engine, whose saved state restoreSaved takes), those in the
+// container are its mirrors (SphereContactLoopMirror.cpp) and only leave it.
+void SphereContactLoop::importGenericContacts(bool takeState)
 {
-	std::vector<std::pair<Body::id_t, Body::id_t>> drop;
+	if (!takeState) {
+		removeParticlePairs();
+		return;
+	}
 	for (const auto& I : *scene->interactions) {
-		const int a = I->getId1() < (int)localOf.size() ? localOf[I->getId1()] : -1;
-		const int b = I->getId2() < (int)localOf.size() ? localOf[I->getId2()] : -1;
-		if (a < 0 || b < 0) continue;
-		drop.emplace_back(I->getId1(), I->getId2());
+		if (!particlePair(I->getId1(), I->getId2())) continue;
 		const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
 		if (!I->isReal() || !phys || !geom || !phys->started) continue;
 		const Body::id_t id1 = std::min(I->getId1(), I->getId2()), id2 = std::max(I->getId1(), I->getId2());
 		const bool       same = I->getId1() == id1; // else the vectors on "body 2" point the other way
 		Parked           q;
-		q.v.shearForce            = same ? phys->shearForce : Vector3r(-phys->shearForce);
-		q.v.ks                    = phys->ks;
-		q.v.yielded               = phys->yielded;
-		q.v.maxOverlap            = phys->maxOverlap;
-		q.v.maxContactRadius      = phys->maxContactRadius;
-		q.v.residualOverlap       = phys->residualOverlap;
-		q.v.plasticDissipation    = phys->plasticDissipation;
-		q.v.adhesionWork          = phys->adhesionWork;
-		q.v.frictionDissipation   = phys->frictionDissipation;
-		q.v.prevOverlap           = phys->prevOverlap;
-		q.v.prevAdhesionForce     = phys->prevAdhesionForce;
-		q.v.overlap               = phys->overlap;
-		q.v.contactRadius         = phys->contactRadius;
-		q.v.branch                = phys->branch;
-		q.v.normalForceNoAdhesion = phys->normalForceNoAdhesion;
-		q.v.adhesionForce         = phys->adhesionForce;
-		q.v.kn                    = phys->kn;
-		q.v.elasticEnergy         = phys->elasticEnergy;
+		q.v                       = phys->variables();
+		if (!same) q.v.shearForce = -q.v.shearForce;
 		q.v.normalForce           = phys->normalForce.dot(geom->normal);
 		q.normal                  = same ? geom->normal : Vector3r(-geom->normal);
 		q.contactPoint            = geom->contactPoint;
@@ -55,8 +41,7 @@ void SphereContactLoop::importGenericContacts()
 		q.body2                   = Body::byId(id2, scene);
 		parked[key(id1, id2)]     = q;
 	}
-	for (const auto& d : drop)
-		scene->interactions->erase(d.first, d.second, -1);
+	removeParticlePairs();
 	// the separated histories of particle pairs kept by the generic law
 	for (const auto& p : law->separatedContacts()) {
 		if (p->id1 < 0 || p->id2 < 0 || p->id1 >= (int)localOf.size() || p->id2 >= (int)localOf.size()) continue;
@@ -116,6 +101,7 @@ void SphereContactLoop::parkAll()
 	pairList.clear();
 	pairRecords.clear();
 	posAtBuild.clear();
+	pairIndexValid = false;
 }
 
 void SphereContactLoop::rebuild()
@@ -180,6 +166,7 @@ void SphereContactLoop::rebuild()
 	}
 	pairList.swap(newPairs);
 	pairRecords.swap(newRecords);
+	pairIndexValid = false;
 	// constants of the contacts carried in (the others get theirs when they start)
 	for (size_t k : needConstants)
 		setConstants(k);

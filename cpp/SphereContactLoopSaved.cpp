@@ -107,6 +107,7 @@ void SphereContactLoop::restoreSaved()
 	if (seen != particleIds.size()) posAtBuild.clear(); // the particles changed: rebuild at once
 	pairList.clear();
 	pairRecords.clear();
+	pairIndexValid = false;
 	const Real* q = savedRecords.data();
 	for (size_t k = 0; k < nSaved; ++k) {
 		const int* s = &savedPairs[4 * k];

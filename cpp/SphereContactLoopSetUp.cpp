@@ -9,7 +9,10 @@
 #include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Collider.hpp>
+#include <lib/pyutil/gil.hpp>
 #include <pkg/common/Sphere.hpp>
+#include <boost/python.hpp>
+#include <mutex>
 #include <sstream>
 
 namespace yade {
@@ -27,13 +30,18 @@ namespace {
 
 void SphereContactLoop::setUp()
 {
-	if (scene->isPeriodic) throw std::invalid_argument("SphereContactLoop: periodic scenes are not supported (use the generic InteractionLoop)");
+	if (scene->isPeriodic) throw SceneNotSupported("SphereContactLoop: periodic scenes are not supported (use the generic InteractionLoop)");
 	if (!(skin >= 0)) throw std::invalid_argument("SphereContactLoop.skin=" + std::to_string(double(skin)) + " m must be >= 0");
 	collider = nullptr;
 	law      = nullptr;
-	bool seenSelf = false, loopAfter = false;
-	for (const auto& e : scene->engines) {
-		if (e.get() == this) seenSelf = true;
+	bool        seenSelf = false, loopAfter = false;
+	const Engine* next   = nullptr; // the engine right after this one
+	for (size_t i = 0; i < scene->engines.size(); ++i) {
+		const auto& e = scene->engines[i];
+		if (e.get() == this) {
+			seenSelf = true;
+			if (i + 1 < scene->engines.size()) next = scene->engines[i + 1].get();
+		}
 		if (auto* c = dynamic_cast<Collider*>(e.get())) {
 			if (seenSelf) throw std::invalid_argument("SphereContactLoop must come after the collider in O.engines");
 			collider = c;
@@ -49,6 +57,11 @@ void SphereContactLoop::setUp()
 		throw std::invalid_argument(
 		        "SphereContactLoop: needs an InteractionLoop with Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive after it in O.engines "
 		        "(it handles every contact that is not between two particles)");
+	// an engine in between could read O.interactions with this engine's contacts mirrored in it
+	// (SphereContactLoopMirror.cpp), and the InteractionLoop would then count them a second time
+	if (!dynamic_cast<const InteractionLoop*>(next))
+		throw std::invalid_argument("SphereContactLoop must come right before the InteractionLoop in O.engines (found "
+		                            + (next ? next->getClassName() : std::string("nothing")) + " between them)");
 	if (!ip2) ip2 = shared_ptr<Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys>(
 	                  new Ip2_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesiveMat_ElastoPlasticAdhesivePhys());
 	ip2->scene = scene;
@@ -63,7 +76,7 @@ void SphereContactLoop::setUp()
 					std::ostringstream o;
 					o << "SphereContactLoop: the spheres of ElastoPlasticAdhesiveMat have different groupMasks (" << mask << " and " << b->groupMask
 					  << " of body " << b->id << "): set particleMask";
-					throw std::invalid_argument(o.str());
+					throw SceneNotSupported(o.str());
 				}
 			}
 	}
@@ -93,7 +106,7 @@ void SphereContactLoop::setUp()
 				  << " but is not a particle (a standalone sphere of ElastoPlasticAdhesiveMat): the collider would skip its contacts with them; "
 				     "give it a groupMask that differs from "
 				  << mask << " (and shares a bit with it to meet the particles)";
-				throw std::invalid_argument(o.str());
+				throw SceneNotSupported(o.str());
 			}
 			auto& c = masks[b->groupMask];
 			++c.first;
@@ -106,12 +119,12 @@ void SphereContactLoop::setUp()
 			o << "SphereContactLoop: " << m.second.first << " bodies (" << m.second.second << " of them spheres) share groupMask " << m.first
 			  << ", which has a bit of the particles' mask " << mask
 			  << ": the collider would skip their contacts with each other; give them masks that differ or have no bit of " << mask;
-			throw std::invalid_argument(o.str());
+			throw SceneNotSupported(o.str());
 		}
 	if (collider->avoidSelfInteractionMask != 0 && collider->avoidSelfInteractionMask != mask) {
 		std::ostringstream o;
 		o << "SphereContactLoop: the collider's avoidSelfInteractionMask is already " << collider->avoidSelfInteractionMask;
-		throw std::invalid_argument(o.str());
+		throw SceneNotSupported(o.str());
 	}
 	collider->avoidSelfInteractionMask = mask;
 	maskUsed                           = mask;
@@ -120,8 +133,20 @@ void SphereContactLoop::setUp()
 	pos.resize(particleIds.size());
 	vel.resize(particleIds.size());
 	angVel.resize(particleIds.size());
-	importGenericContacts();
+	importGenericContacts(/*takeState*/ !restorePending);
 	ready = true;
+	// yade_ext/interactions_view.py: Python's reads of O.interactions find this engine's contacts
+	static std::once_flag viewInstalled;
+	std::call_once(viewInstalled, [] {
+		gilLock lock;
+		try {
+			boost::python::import("yade_ext.interactions_view").attr("install")();
+		} catch (const boost::python::error_already_set&) {
+			PyErr_Clear();
+			LOG_WARN("SphereContactLoop: yade_ext is not importable, so O.interactions will not show the contacts between particles; "
+			         "call SphereContactLoop.syncInteractions() before reading them (or put yade_ext on PYTHONPATH)");
+		}
+	});
 }
 
 } // namespace yade

@@ -54,8 +54,9 @@ Real StabilityCheck::evaluate()
 			which = o.str();
 		}
 	};
+	const auto* ownLoop = SphereContactLoop::of(*scene); // its contacts mirrored in the container: read from it below
 	for (const auto& I : *scene->interactions) {
-		if (!I->isReal()) continue;
+		if (!I->isReal() || (ownLoop && ownLoop->holds(I->getId1(), I->getId2()))) continue;
 		const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		if (!phys || !phys->valid) continue;
 		// the overlap relative to the smaller sphere of the pair (a flat body has no positive refR)
@@ -68,7 +69,7 @@ Real StabilityCheck::evaluate()
 		consider(*Body::byId(I->getId1(), scene), *Body::byId(I->getId2(), scene), phys->kn, phys->Estar, a0, phys->bulkStiffness, phys->overlap, r);
 	}
 	// the particle-particle contacts of SphereContactLoop (not in the interaction container)
-	if (const auto* loop = SphereContactLoop::of(*scene)) {
+	if (const auto* loop = ownLoop) {
 		const auto& pairs   = loop->pairs();
 		const auto& records = loop->records();
 		for (size_t k = 0; k < pairs.size(); ++k) {

@@ -93,8 +93,9 @@ boost::python::tuple StateArrays::contactStats(const std::vector<int>& ids, cons
 	}
 	Real maxOverRadius = 0;
 	long particleContacts = 0;
+	const auto* mirrorsOf = SphereContactLoop::of(scene); // its contacts mirrored in the container are read from it below
 	for (const auto& I : *scene.interactions) {
-		if (!I->isReal()) continue;
+		if (!I->isReal() || (mirrorsOf && mirrorsOf->holds(I->getId1(), I->getId2()))) continue;
 		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
 		if (!geom) continue;
 		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
@@ -131,8 +132,9 @@ boost::python::object StateArrays::stressTraces(const std::vector<int>& ids)
 	// the diagonal of Shop::getStressLWForEachBody's sums, term by term as it computes them:
 	// sigma -= (3 / (4 pi r1^3)) f (x_c - x_1)^T on body 1, += ... (x_c - x_2)^T on body 2
 	std::vector<Vector3r> diagonal(ids.size(), Vector3r::Zero());
+	const auto*           mirrorsOf = SphereContactLoop::of(scene); // its contacts mirrored in the container are read from it below
 	for (const auto& I : *scene.interactions) {
-		if (!I->isReal()) continue;
+		if (!I->isReal() || (mirrorsOf && mirrorsOf->holds(I->getId1(), I->getId2()))) continue;
 		const auto* geom = dynamic_cast<const GenericSpheresContact*>(I->geom.get());
 		const auto* phys = dynamic_cast<const NormShearPhys*>(I->phys.get());
 		if (!geom || !phys) continue;

@@ -13,7 +13,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import scenes
-from yade_ext import engines, materials, runner, timestep
+from yade_ext import engines, interactions_view, materials, runner, timestep
 
 R = 50e-6
 # In the 2-thread re-run (scenes.TWO_THREAD_RUN) the generic path's sums do not repeat from run to run: the
@@ -162,7 +162,8 @@ def test_no_particle_pair_is_left_in_the_interaction_container():
     box_scene("own")
     runner.run_steps(500)
     ids = {b.id for b in O.bodies if b.shape.__class__.__name__ == "Sphere"}
-    pairs = [(i.id1, i.id2) for i in O.interactions if i.id1 in ids and i.id2 in ids]
+    # the container itself (O.interactions would put the loop's contacts in: tests/test_interactions_sync.py)
+    pairs = [(i.id1, i.id2) for i in interactions_view.unsynced_interactions() if i.id1 in ids and i.id2 in ids]
     assert pairs == []
     c = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").contacts()
     assert len(c["id1"]) > 0 and all(a < b for a, b in zip(c["id1"], c["id2"]))

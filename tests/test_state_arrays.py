@@ -177,9 +177,11 @@ def _own_contacts():
 
 
 def test_contact_stats_and_stress_traces_count_the_contacts_of_our_loop():
-    """With SphereContactLoop the particle pairs are not in O.interactions: contactStats and
-    stressTraces read them from the loop. Checked against Python sums over the loop's contacts() and
-    the interactions (Love-Weber, sigma = -(3 / 4 pi r^3) sum f (x_c - x) on body 1, + on body 2)."""
+    """With SphereContactLoop the particle pairs are not in the interaction container: contactStats and
+    stressTraces read them from the loop. Checked against Python sums over O.interactions, which lists
+    them too (put in when Python reads it: yade_ext/interactions_view.py) and where the C++ must then skip
+    them (Love-Weber, sigma = -(3 / 4 pi r^3) sum f (x_c - x) on body 1, + on body 2); the overlaps
+    against the loop's contacts()."""
     from yade import O
     from yade.wrapper import StateArrays
     h = _impact_scene_in_motion("own")
@@ -190,13 +192,12 @@ def test_contact_stats_and_stress_traces_count_the_contacts_of_our_loop():
     expect_ov = max(list(c["overlap"] / np.minimum([rad[a] for a in c["id1"]], [rad[b] for b in c["id2"]]))
                     + [I.geom.penetrationDepth / min(rad.get(I.id1, np.inf), rad.get(I.id2, np.inf)) for I in O.interactions if I.isReal])
     n_pp = sum(1 for ov in c["overlap"] if ov > 0)
+    assert n_pp == sum(1 for I in O.interactions if I.isReal and I.id1 in rad and I.id2 in rad and I.geom.penetrationDepth > 0)
     max_ov, n = StateArrays.contactStats(ids, radii.tolist())
     assert n == n_pp
     assert_allclose(max_ov, expect_ov, rtol=1e-14)  # the same division of the same numbers
     trace = {i: 0.0 for i in ids}
-    terms = [(a, b, np.array(fn) + np.array(fs), np.array(cp)) for a, b, fn, fs, cp in
-             zip(c["id1"], c["id2"], c["normalForce"], c["shearForce"], c["contactPoint"])]
-    terms += [(I.id1, I.id2, np.array(I.phys.normalForce) + np.array(I.phys.shearForce), np.array(I.geom.contactPoint))
+    terms = [(I.id1, I.id2, np.array(I.phys.normalForce) + np.array(I.phys.shearForce), np.array(I.geom.contactPoint))
               for I in O.interactions if I.isReal]
     for a, b, f, cp in terms:
         for body, sign in ((a, -1.0), (b, 1.0)):

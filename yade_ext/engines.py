@@ -59,7 +59,7 @@ _env_min_bodies = os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD")
 MIN_BODIES_PER_THREAD = int(_env_min_bodies) if _env_min_bodies is not None else None
 
 
-CONTACT_LOOPS = ("generic", "own")
+CONTACT_LOOPS = ("generic", "own", "auto")
 CONTACT_LOOP_LABEL = "sphereContactLoop"
 #: groupMask of the bodies that are not particles (tools, walls) in a scene whose particles keep YADE's
 #: default mask 1: SphereContactLoop takes the pairs of mask-1 spheres and needs every other body to
@@ -81,8 +81,10 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     before integration (recorders, controllers). ``functors`` overrides (Ig2, Ip2, Law2) lists,
     e.g. to compare with another law in a benchmark. ``stability_check``: a StabilityCheck engine
     (cpp/StabilityCheck.hpp) placed between the interaction loop and the fault check, which raises
-    what it finds. ``contact_loop``: 'generic' (YADE's InteractionLoop for every contact) or 'own'
-    (SphereContactLoop for the contacts between particles, InteractionLoop for the rest)."""
+    what it finds. ``contact_loop``: 'generic' (YADE's InteractionLoop for every contact), 'own'
+    (SphereContactLoop for the contacts between particles, InteractionLoop for the rest), or 'auto'
+    ('own' if the scene allows it at the first step, else 'generic': SphereContactLoop.automatic). With a
+    SphereContactLoop, O.interactions still lists every contact (yade_ext/interactions_view.py)."""
     from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_FlatAnnulus_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb,
                               ElastoPlasticAdhesiveFaultCheck, ForceResetter, InsertionSortCollider, InteractionLoop,
                               NewtonIntegrator)
@@ -92,6 +94,8 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         raise ValueError(f"contact_loop={contact_loop!r} must be one of {CONTACT_LOOPS}")
     if contact_loop == "own" and functors is not None:
         raise ValueError("contact_loop='own' computes our law itself: it cannot be combined with other functors")
+    if contact_loop == "auto" and functors is not None:
+        contact_loop = "generic"  # another law: only the generic path runs it
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
     from yade.wrapper import BulkResponse, InteractionOrder, ThreadBudget
     engines = [
@@ -105,9 +109,12 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         # (cpp/InteractionOrder.hpp)
         InteractionOrder(label="interactionOrder"),
     ]
-    if contact_loop == "own":
+    if contact_loop in ("own", "auto"):
         from yade.wrapper import SphereContactLoop
-        engines.append(SphereContactLoop(label=CONTACT_LOOP_LABEL))
+
+        from . import interactions_view
+        interactions_view.install()
+        engines.append(SphereContactLoop(label=CONTACT_LOOP_LABEL, automatic=contact_loop == "auto"))
     engines += [
         InteractionLoop(geoms, physs, laws),
         # per-particle bulk response (ElastoPlasticAdhesiveMat.highDensity='bulk'); a no-op without it
