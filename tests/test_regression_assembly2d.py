@@ -39,5 +39,18 @@ def test_full_set(desc):
     run_and_compare(desc)
 
 
+def test_the_default_contact_loop_meets_the_hex_reference():
+    """The references were made on the generic path (REFERENCES' made_with); on the default,
+    contactLoop='auto' (SphereContactLoop for the particle contacts), the hex assembly meets its reference
+    at the same 1e-6: only the order of each particle's six force terms differs (4e-12 measured,
+    tests/test_sphere_contact_loop.py). random_small is chaotic: there a reordered sum grows to 9e-6 of
+    the compact deformation by the end (measured), so it is compared on the path it was made on."""
+    from yade import O
+    from yade.wrapper import SphereContactLoop
+    regression.run_and_compare(NAME, "hex_small", vtkInterval=0.0, contactLoop="auto")
+    loop = next(e for e in O.engines if isinstance(e, SphereContactLoop))
+    assert not loop.dead and loop.contactCount > 0
+
+
 def test_every_reference_is_covered():
     assert sorted(FAST + FULL) == sorted(regression.reference_runs(NAME))

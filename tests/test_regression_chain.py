@@ -35,6 +35,17 @@ def test_full_set(desc):
     run_and_compare(desc)
 
 
+def test_the_default_contact_loop_meets_the_reference():
+    """The references were made on the generic path (REFERENCES' made_with); the default, contactLoop='auto',
+    runs the chain's particle contacts on SphereContactLoop. Each particle has two contacts, so its forces
+    are the same sum in either order: Paper A's chain meets its reference at the same 1e-6."""
+    from yade import O
+    from yade.wrapper import SphereContactLoop
+    summary, _ = regression.run_and_compare("chain_1d", "paperA_default", contactLoop="auto")
+    loop = next(e for e in O.engines if isinstance(e, SphereContactLoop))
+    assert not loop.dead and loop.genericBecause == "" and loop.particleCount == 100
+
+
 def test_every_reference_is_covered():
     full = ["al", "steel", "al_steel_half", "al_adhesion", "al_sizes", "al_random_steel", "combined"]
     assert sorted(FAST + tuple(full)) == _rows()

@@ -138,9 +138,12 @@ def reference_runs(name):
     import types
     from . import params
     cfg = scenarios()[name]
-    out = {desc: types.SimpleNamespace(description=desc, **dict(cfg["module"].DEFAULTS, **ov)) for desc, ov in cfg["extra"].items()}
+    # the parameters the references were made with where a default changed since (REFERENCES' made_with:
+    # the chain's and the 2D assemblies' contactLoop, 'generic' then, 'auto' now)
+    defaults = dict(cfg["module"].DEFAULTS, **cfg.get("made_with", {}))
+    out = {desc: types.SimpleNamespace(description=desc, **dict(defaults, **ov)) for desc, ov in cfg["extra"].items()}
     for table in cfg["tables"]:
-        out.update(params.table_rows(ROOT / "scripts" / "tables" / table, cfg["module"].DEFAULTS))
+        out.update(params.table_rows(ROOT / "scripts" / "tables" / table, defaults))
     return out
 
 

@@ -38,7 +38,7 @@ DEFAULTS = params.Defaults(
     stopCriterion="release",  # 'release' or 'time' (see module doc)
     afterReleaseTransits=2.0,
     maxTime=2e-3,            # [s] hard limit
-    contactLoop="generic",   # particle contacts: 'generic' (YADE's InteractionLoop) or 'own' (cpp/SphereContactLoop.hpp)
+    contactLoop="auto",   # particle contacts: 'auto' (ours, cpp/SphereContactLoop.hpp, if the scene allows it), 'own' or 'generic' (YADE's InteractionLoop)
 )
 
 STOP_CRITERIA = ("release", "time")
@@ -92,6 +92,8 @@ def check(p):
 #: Stored regression references (yade_ext.regression; made by tools/make_reference.sh chain_1d).
 REFERENCES = dict(
     name="chain_1d", tables=["chain_paper_b.table"], extra={"paperA_default": {}},
+    # what the references were made with where today's default differs (yade_ext.regression.reference_runs)
+    made_with={"contactLoop": "generic"},
     summary_keys=["shock_speed_first_pass_m_s", "shock_speed_first_cycle_m_s", "final_particle_deformation_m",
                   "final_loading_element_velocity_m_s", "energy_balance_rel_error", "steps", "dt_s", "release_time_s"],
     series_keys=["velocity", "deformation", "net_force", "tool_v", "tool_x"])
@@ -134,7 +136,7 @@ def build(p):
     tool = builders.add_loading_element(0.0, mass, p.impactVelocity, tool_mat, radii[0], label="tool")
     dead_end = builders.add_dead_end(x0[-1] + radii[-1])
     series = recorders.ParticleSeries(ids + [tool, dead_end], p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
-    if p.contactLoop == "own":
+    if p.contactLoop != "generic":
         engines.mark_non_particles([tool, dead_end])
     O.engines = engines.standard_engines(extra=[series.engine], contact_loop=p.contactLoop)
     O.dt = timestep.scene_time_step(p, coordination=2)

@@ -28,12 +28,14 @@ DEFAULTS = params.Defaults(
     stopCriterion="release",
     afterRelease=5e-6,        # [s] recorded after the hammer left the assembly
     maxTime=1e-3,             # [s] hard limit
-    contactLoop="generic",    # particle contacts: 'generic' (YADE's InteractionLoop) or 'own' (cpp/SphereContactLoop.hpp)
+    contactLoop="auto",    # particle contacts: 'auto' (ours, cpp/SphereContactLoop.hpp, if the scene allows it), 'own' or 'generic' (YADE's InteractionLoop)
 )
 
 #: Stored regression references (yade_ext.regression; tools/make_reference.sh assembly_2d).
 REFERENCES = dict(
     name="assembly_2d", tables=["assembly_paper_d.table"],
+    # what the references were made with where today's default differs (yade_ext.regression.reference_runs)
+    made_with={"contactLoop": "generic"},
     extra={"hex_small": dict(widthRadii=8.0, nRows=8),
            "random_small": dict(case="random", nParticles=16, widthRadii=8.0, friction=True, adhesion=True)},
     summary_keys=["final_compact_deformation_m", "max_wall_force_left_N", "max_wall_force_right_N", "max_wall_force_bottom_N",

@@ -58,7 +58,7 @@ def build(p):
                                           half_extents=(W / 2, R, R))
     series = recorders.ParticleSeries(ids + [hammer, walls["left"], walls["right"], walls["bottom"]], p.sampleInterval,
                                       every_step=getattr(p, "sampleEveryStep", False))  # every step: for tests
-    if p.contactLoop == "own":
+    if p.contactLoop != "generic":
         engines.mark_non_particles([hammer] + list(walls.values()))
     O.engines = engines.standard_engines(extra=[series.engine], contact_loop=p.contactLoop)
     O.dt = timestep.scene_time_step(p, coordination=6)
