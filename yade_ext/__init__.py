@@ -12,6 +12,7 @@ This package holds the shared Python builders used by the scenario scripts:
 - :mod:`yade_ext.materials`   material presets (thesis ch. 4 values)
 - :mod:`yade_ext.timestep`    the critical time step of eq. (3.3)
 - :mod:`yade_ext.engines`     the standard engine list
+- :mod:`yade_ext.interactions_view` O.interactions with SphereContactLoop's contacts in it
 - :mod:`yade_ext.loading_path` drive two bodies through a prescribed overlap history
 - :mod:`yade_ext.energy`      energy bookkeeping from YADE's energy tracker
 - :mod:`yade_ext.params`      scenario parameters from yade-batch tables or name=value arguments
@@ -31,7 +32,7 @@ ENERGY_NAMES = ("elasticStored", "plasticDissipation", "adhesionWork", "friction
 
 _SUBMODULES = ("analysis", "builders", "compare", "convergence", "studies", "energy", "engines", "loading_path", "materials", "output", "params",
                "plots", "recorders", "regression", "runner", "scenarios", "sweep", "timestep", "packing2d", "plots2d", "dies",
-               "packing3d", "plots3d", "paraview", "codehash", "checkpoint")
+               "packing3d", "plots3d", "paraview", "codehash", "checkpoint", "interactions_view")
 
 
 def __getattr__(name):

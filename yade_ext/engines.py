@@ -4,8 +4,10 @@
     ForceResetter
     InsertionSortCollider      spheres, walls, boxes, facets
     InteractionOrder           the interactions in space order (multi-threaded steps of large scenes)
-    [SphereContactLoop]        with contact_loop='own': the particle-particle contacts in flat arrays with
-                               a neighbour list of their own (cpp/SphereContactLoop.hpp)
+    [SphereContactLoop]        with contact_loop='own' (or 'auto', if the scene allows it): the
+                               particle-particle contacts in flat arrays with a neighbour list of their
+                               own (cpp/SphereContactLoop.hpp); O.interactions still lists them
+                               (yade_ext/interactions_view.py)
     InteractionLoop            Ig2 (ScGeom for sphere-sphere/wall/box/facet),
                                Ip2 (ours-ours and FrictMat-ours), our Law2
     BulkResponse               the high-density bulk response of materials with highDensity='bulk'
