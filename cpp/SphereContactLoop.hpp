@@ -138,6 +138,7 @@ public:
 
 	boost::python::dict contacts() const;
 	int                 countSeparated() const;
+	boost::python::list separatedHistory();
 	//! Whether both bodies are particles of this engine (their contact is held here; one in the container
 	//! is a mirror: readers of the container skip it, or they count the contact twice).
 	bool holds(Body::id_t id1, Body::id_t id2) const { return ready && particlePair(id1, id2); }
@@ -163,7 +164,7 @@ public:
 	}
 
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SphereContactLoop,GlobalEngine,"The contacts between particles (standalone spheres of :yref:`ElastoPlasticAdhesiveMat` sharing one groupMask) in flat arrays with a neighbour list of its own: the work of the collider, :yref:`InteractionLoop`, Ig2_Sphere_Sphere_ScGeom, the Ip2 and :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive` for those pairs, with the same per-contact arithmetic (cpp/ContactStep.hpp). Put it after the collider and before InteractionLoop, which handles every other contact (the collider is set to skip particle pairs). Energies, faults, history across separation and O.save/O.load as on the generic path; the law's ``keepSeparated`` and ``slidingStopFraction`` are read from the scene's Law2. See cpp/SphereContactLoop.hpp.",
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SphereContactLoop,GlobalEngine,"The contacts between particles (standalone spheres of :yref:`ElastoPlasticAdhesiveMat` sharing one groupMask) in flat arrays with a neighbour list of its own: the work of the collider, :yref:`InteractionLoop`, Ig2_Sphere_Sphere_ScGeom, the Ip2 and :yref:`Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive` for those pairs, with the same per-contact arithmetic (cpp/ContactStep.hpp). Put it after the collider and right before InteractionLoop, which handles every other contact (the collider is set to skip particle pairs). ``O.interactions`` lists its contacts too, put into the container when Python reads it (:yref:`syncInteractions<SphereContactLoop.syncInteractions>`). Energies, faults, history across separation and O.save/O.load as on the generic path; the law's ``keepSeparated`` and ``slidingStopFraction`` are read from the scene's Law2. See cpp/SphereContactLoop.hpp.",
 		((Real,skin,0,,"Skin $s$ of the neighbour list [m]: pairs closer than $r_1+r_2+s$ are listed, and the list is rebuilt when a particle has moved $s/2$ since the last build. 0 = 0.3 x the smallest particle radius. Must be >= 0."))
 		((int,particleMask,0,,"groupMask of the particles handled here; 0 = the mask of the standalone spheres of ElastoPlasticAdhesiveMat (they must then share one)."))
 		((bool,automatic,false,Attr::noSave,"Chosen by ``engines.standard_engines(contact_loop='auto')``: if at its first step the scene is one this engine cannot take (a periodic cell, particles of different groupMasks, other bodies whose groupMask would make the collider skip their contacts), it leaves every contact to the InteractionLoop (the generic path; it sets itself :yref:`dead<Engine.dead>` and says why in ``genericBecause``) instead of raising. Not kept by O.save: the choice is made once, at the first step."))
@@ -181,6 +182,7 @@ public:
 		/*ctor*/,
 		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy, bulkForce (of BulkResponse, [N]).")
 		.def("countSeparated",&SphereContactLoop::countSeparated,"Histories kept for separated pairs that left the neighbour list.")
+		.def("separatedHistory",&SphereContactLoop::separatedHistory,"The histories of separated particle pairs as :yref:`ElastoPlasticAdhesivePhys` (id1 < id2, ``separated`` True), as the Law2's ``separatedHistory()`` lists those of the generic path (``engines.separated_history()`` gives both). Copies: changing them changes nothing.")
 		.def("syncInteractions",&SphereContactLoop::syncInteractions,(boost::python::arg("id1")=-1,boost::python::arg("id2")=-1),"Put the particle contacts of the current scene's SphereContactLoop into O.interactions until the next step, as ordinary interactions (:yref:`ScGeom`, :yref:`ElastoPlasticAdhesivePhys`; the state after the last step, ``iterMadeReal`` and ``shearInc`` not kept): all of them, those of body ``id1``, or the pair (``id1``, ``id2``). Reading ``O.interactions`` or ``Body.intrs()`` from Python does this for what it reads (yade_ext/interactions_view.py); call it before YADE's C++ utilities that read the container (``utils.getStress``, ``avgNumInteractions``...). Between steps or from an engine of the step, not while O.run() runs in another thread. Erasing a mirrored contact ends it (its history kept, as on the generic path); other changes to it are not taken back.")
 		.staticmethod("syncInteractions")
 	);

@@ -6,6 +6,7 @@
 #include "SphereContactLoop.hpp"
 #include "ElastoPlasticAdhesive.hpp"
 #include <core/Omega.hpp>
+#include <boost/python.hpp>
 #include <core/Scene.hpp>
 #include <pkg/dem/ScGeom.hpp>
 #include <stdexcept>
@@ -126,6 +127,43 @@ void SphereContactLoop::mirrorAll()
 	for (size_t k = 0; k < pairList.size(); ++k)
 		mirror(k);
 	allMirrored = true;
+}
+
+boost::python::list SphereContactLoop::separatedHistory()
+{
+	boost::python::list out;
+	if (!ready) return out;
+	const auto& bodies = *scene->bodies;
+	const auto  add    = [&](Body::id_t id1, Body::id_t id2, const Variables& v) {
+                const shared_ptr<Body>& b1 = bodies[id1];
+                const shared_ptr<Body>& b2 = bodies[id2];
+                shared_ptr<Interaction> I(new Interaction(id1, id2));
+                ip2->go(b1->material, b2->material, I);
+                auto ph = boost::static_pointer_cast<ElastoPlasticAdhesivePhys>(I->phys);
+                Variables kept; // what a separated pair keeps (newContact resumes these)
+                kept.yielded             = v.yielded;
+                kept.maxOverlap          = v.maxOverlap;
+                kept.maxContactRadius    = v.maxContactRadius;
+                kept.residualOverlap     = v.residualOverlap;
+                kept.plasticDissipation  = v.plasticDissipation;
+                kept.adhesionWork        = v.adhesionWork;
+                kept.frictionDissipation = v.frictionDissipation;
+                ph->storeVariables(kept, Vector3r::Zero());
+                ph->id1       = id1;
+                ph->id2       = id2;
+                ph->separated = true;
+                ph->started   = true;
+                out.append(ph);
+	};
+	for (size_t k = 0; k < pairList.size(); ++k) {
+		const Pair& p = pairList[k];
+		if (!p.hasHistory || p.active) continue;
+		if (bodies[p.id1].get() != particleBodies[p.a] || bodies[p.id2].get() != particleBodies[p.b]) continue;
+		add(p.id1, p.id2, pairRecords[k].v);
+	}
+	for (const auto& q : parked)
+		if (!q.second.active && isCurrent(q.second)) add(q.second.body1.lock()->id, q.second.body2.lock()->id, q.second.v);
+	return out;
 }
 
 // At the start of a step: the mirrors the user erased end their contacts; the rest leave the container.

@@ -21,8 +21,10 @@ void SphereContactLoop::importGenericContacts(bool takeState)
 		removeParticlePairs();
 		return;
 	}
+	std::vector<std::pair<Body::id_t, Body::id_t>> drop;
 	for (const auto& I : *scene->interactions) {
 		if (!particlePair(I->getId1(), I->getId2())) continue;
+		drop.emplace_back(I->getId1(), I->getId2());
 		const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
 		if (!I->isReal() || !phys || !geom || !phys->started) continue;
@@ -41,7 +43,12 @@ void SphereContactLoop::importGenericContacts(bool takeState)
 		q.body2                   = Body::byId(id2, scene);
 		parked[key(id1, id2)]     = q;
 	}
-	removeParticlePairs();
+	// erased one by one (each moves the container's last interaction into its slot), as since session 12:
+	// removeParticlePairs' order would be as good, but would change the last bits of every run taken over
+	// from the generic path (the 3D die's, from its fill), and with them chaotic outcomes (measured: a
+	// punch's rebound in tests/test_die3d_trust.py, 1.706 R against 0.433 R)
+	for (const auto& d : drop)
+		scene->interactions->erase(d.first, d.second, -1);
 	// the separated histories of particle pairs kept by the generic law
 	for (const auto& p : law->separatedContacts()) {
 		if (p->id1 < 0 || p->id2 < 0 || p->id1 >= (int)localOf.size() || p->id2 >= (int)localOf.size()) continue;

@@ -210,13 +210,15 @@ def test_a_punch_held_off_the_compact_after_a_stroke_is_reported():
     and is held where it stops, 1.7 R above the compact. Its stroke density and springback (read from
     the gap between the punch faces) are not the compact's: they are None with the reason (until
     session 11 they were reported as results), the run is not complete; the energy balance still
-    holds (1e-4)."""
+    holds (1e-4). How far the punch stops is chaotic: 1.706 R here, 0.433 R with the same physics and
+    only the order of the die's wall contacts changed at the loop's take-over (measured, session 17); the
+    test asks for a clear gap (0.1 R, far above the contacts' overlaps), not for that number."""
     p = params(**SMALL, mode="impact", compactionEnergy=2.0, restTime=1e-6, punchSpeed=5.0, assists=2, strokeMaxTime=2e-3,
                maxTime=5e-3)
     h, s, e, summary = die3d.run(p)
     gap = summary["stroke_upper_punch_gap_m"][0]
     print(f"punch {gap / R:.3f} R above the compact; {summary['stroke_relative_densities_reason']}; {summary['springback_reason']}")
-    assert gap > 0.5 * R
+    assert gap > 0.1 * R
     assert summary["stroke_relative_densities"] == [None] and "above the compact" in summary["stroke_relative_densities_reason"]
     assert summary["springback"] is None and "above the compact" in summary["springback_reason"]
     assert not summary["completed"] and any(ph.startswith("rest after stroke 1") for ph in summary["unfinished_phases"])

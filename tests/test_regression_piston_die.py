@@ -17,6 +17,19 @@ def run_and_compare(desc):
     regression.run_and_compare("piston_die", desc)
 
 
+@pytest.mark.slow  # ~10 s
+def test_the_default_contact_loop_meets_the_reference():
+    """The references were made on the generic path (REFERENCES' made_with); on the default,
+    contactLoop='auto', the chain's particle contacts run on SphereContactLoop (the loading elements, their
+    clumps and the die wall get a mask bit of their own so that the scene allows it). A particle has at
+    most two contacts, so its forces are the same sums: case D with adhesion meets its reference at 1e-6."""
+    from yade import O
+    from yade.wrapper import SphereContactLoop
+    regression.run_and_compare("piston_die", "D_adhesion", contactLoop="auto")
+    loop = next(e for e in O.engines if isinstance(e, SphereContactLoop))
+    assert not loop.dead and loop.genericBecause == "" and loop.particleCount == 100
+
+
 def test_every_reference_is_covered():
     assert sorted(FAST + FULL) == sorted(regression.reference_runs("piston_die"))
 

@@ -33,7 +33,7 @@ BAD = {
         ("hammerMassRatio", 0.0), ("hammerMassRatio", -1300.0), ("pistonMassFraction", 0.0), ("assistMassFraction", -0.25),
         ("hammerVelocity", -3.0), ("hammerVelocity", 0.0), ("contactRadiusRatio", 0.0), ("assistContactRadiusRatio", -18.0),
         ("hammerGap", -1e-6), ("elementGap", -1e-6), ("rearGap", -1e-6), ("maxTime", 0.0), ("dt", -1e-9), ("dt", 1.0), ("timestepFactor", 0.0),
-        ("sampleInterval", 0.0), ("sampleInterval", 1.0), ("afterReleaseTransits", -2.0),
+        ("sampleInterval", 0.0), ("sampleInterval", 1.0), ("afterReleaseTransits", -2.0), ("contactLoop", "fast"),
     ],
     "assembly2d": [
         ("case", "square"), ("radius", 0.0), ("widthRadii", -4.0), ("widthRadii", 5.0), ("widthRadii", 2.0),

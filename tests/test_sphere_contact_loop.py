@@ -304,19 +304,23 @@ def test_recorded_deformation_counts_the_loops_separated_contacts():
     from yade import O
     from yade_ext.scenarios import assembly2d
     kw = dict(case="random", nParticles=16, widthRadii=8.0, friction=True, adhesion=True, stopCriterion="time", maxTime=3e-5)
-    out = {}
+    out, kept = {}, {}
     for loop in ("generic", "own"):
         h, series, _, _ = assembly2d.run(types.SimpleNamespace(**dict(assembly2d.DEFAULTS, contactLoop=loop, **kw)))
         out[loop] = series["deformation"]
         particles = set(h["ids"])
-        if loop == "generic":
-            law = next(f for e in O.engines if e.__class__.__name__ == "InteractionLoop" for f in e.lawDispatcher.functors
-                       if f.__class__.__name__.startswith("Law2_ScGeom_ElastoPlasticAdhesive"))
-            # what separated particle pairs add to the deformation at the end (each particle's share: half)
-            separated_share = sum(ph.residualOverlap for ph in law.separatedHistory()
-                                  if ph.yielded and ph.id1 in particles and ph.id2 in particles)
-        else:
+        # what separated particle pairs add to the deformation at the end (each particle's share: half): the
+        # generic Law2's kept histories, or the loop's (engines.separated_history() reads both)
+        kept[loop] = {(ph.id1, ph.id2): (ph.residualOverlap, ph.maxOverlap, ph.yielded) for ph in engines.separated_history()
+                      if ph.id1 in particles and ph.id2 in particles}
+        if loop == "own":
             assert next(e for e in O.engines if e.label == engines.CONTACT_LOOP_LABEL).countSeparated() > 0
     assert out["generic"].max() > 0
+    separated_share = sum(hres for hres, _, yielded in kept["generic"].values() if yielded)
     assert separated_share > 1e-3 * out["generic"].max(), "separated particle contacts must carry permanent deformation"
+    # the same separated pairs with the same history on both paths (SphereContactLoop.separatedHistory)
+    assert sorted(kept["own"]) == sorted(kept["generic"])
+    for k, (hres, h0, yielded) in kept["generic"].items():
+        assert kept["own"][k][2] == yielded
+        assert_allclose(kept["own"][k][:2], (hres, h0), rtol=0, atol=1e-12 * out["generic"].max())
     assert_allclose(out["own"], out["generic"], rtol=0, atol=1e-12 * out["generic"].max())

@@ -146,6 +146,19 @@ def contact_law(omega=None):
     raise LookupError("no Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive in O.engines")
 
 
+def separated_history(omega=None):
+    """The kept histories of separated contacts (ElastoPlasticAdhesivePhys, id1 < id2): the Law2's, and
+    SphereContactLoop's for the particle pairs it runs."""
+    from yade.wrapper import SphereContactLoop
+    if omega is None:
+        from yade import O as omega
+    out = list(contact_law(omega).separatedHistory())
+    for e in omega.engines:
+        if isinstance(e, SphereContactLoop) and not e.dead:
+            out += e.separatedHistory()
+    return out
+
+
 def replace_engines(new_engines, omega=None):
     """Set ``O.engines = new_engines`` keeping the contact history: the new engines' Law2 adopts the
     histories (separated contacts included) kept by the current one. A bare ``O.engines = ...``

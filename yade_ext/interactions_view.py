@@ -23,7 +23,7 @@ _ORIGINAL = {}
 
 def _sync(id1=-1, id2=-1):
     from yade.wrapper import SphereContactLoop
-    SphereContactLoop.syncInteractions(id1, id2)
+    SphereContactLoop.syncInteractions(int(id1), int(id2))  # int(): numpy's integers too
 
 
 class SyncedInteractions:

@@ -147,7 +147,7 @@ def contact_pairs():
     from yade import O
     from ... import engines
     loop = next((e for e in O.engines if e.label == engines.CONTACT_LOOP_LABEL), None)
-    if loop is not None:
+    if loop is not None and not loop.dead:  # (dead: an automatic loop that left the scene to the generic path)
         c = loop.contacts()
         f = -(np.array(c["normalForce"]).reshape(-1, 3) + np.array(c["shearForce"]).reshape(-1, 3))
         return np.array(c["id1"], dtype=int), np.array(c["id2"], dtype=int), f

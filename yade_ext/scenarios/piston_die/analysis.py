@@ -17,7 +17,7 @@ SEPARATION_THRESHOLD = 1e-9
 def _residual_overlaps(h):
     """Permanent deformation h_res of every pair that has been in contact {(id1, id2): h_res}."""
     from yade import O
-    hres = {(q.id1, q.id2): (q.residualOverlap if q.yielded else 0.0) for q in engines.contact_law().separatedHistory()}
+    hres = {(q.id1, q.id2): (q.residualOverlap if q.yielded else 0.0) for q in engines.separated_history()}
     for I in O.interactions:
         if I.isReal:
             hres[(min(I.id1, I.id2), max(I.id1, I.id2))] = I.phys.residualOverlap if I.phys.yielded else 0.0

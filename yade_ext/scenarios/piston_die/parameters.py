@@ -1,6 +1,6 @@
 """Piston-die parameters: the loading elements of each case (CASES, REAR), DEFAULTS, their allowed
 values (PARAMETER_RANGES, :func:`check`) and the stored regression references (REFERENCES)."""
-from ... import params
+from ... import engines, params
 
 CASES = {
     "A": ("hammer",),
@@ -30,10 +30,13 @@ DEFAULTS = params.Defaults(
     sampleInterval=50e-9,         # [s]
     afterReleaseTransits=2.0,
     maxTime=3e-3,                 # [s]
+    contactLoop="auto",           # particle contacts: 'auto' (ours, cpp/SphereContactLoop.hpp, if the scene allows it), 'own' or 'generic' (YADE's InteractionLoop)
 )
 
 REFERENCES = dict(
     name="piston_die", tables=["piston_die_paper_c.table"], extra={},
+    # what the references were made with where today's default differs (yade_ext.regression.reference_runs)
+    made_with={"contactLoop": "generic"},
     summary_keys=["first_impact_velocities_m_s", "SED_m", "SPD_m", "room_for_separation_m", "total_particle_separation_m",
                   "final_hammer_velocity_m_s", "steps", "compaction_rounds", "separated_particles", "first_round_SPD_fraction",
                   "energy_balance_rel_error"],
@@ -61,6 +64,7 @@ PARAMETER_RANGES = dict(
     timestepFactor=params.interval(0, 1, low_open=True),
     sampleInterval=params.interval(0, "maxTime", low_open=True),
     afterReleaseTransits=params.non_negative(),
+    contactLoop=params.OneOf(*engines.CONTACT_LOOPS),
 )
 
 

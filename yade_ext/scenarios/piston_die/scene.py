@@ -6,6 +6,9 @@ import numpy as np
 from ... import builders, engines, materials, recorders, timestep
 from .parameters import CASES, REAR, check
 
+#: the bit that SphereContactLoop's scenes add to the masks of the non-particle bodies meeting the particles
+OWN_LOOP_BIT = 1 << 20
+
 
 def build(p):
     """Build the scene in O; returns handles (ids of elements, members, particles; initial data)."""
@@ -70,7 +73,15 @@ def build(p):
     front = upstream[-1]
     record = ids + [elements[e] for e in order] + [struck_force_member[e] for e in order if e in struck_force_member] + [die]
     series = recorders.ParticleSeries(record, p.sampleInterval, every_step=getattr(p, "sampleEveryStep", False))
-    O.engines = engines.standard_engines(extra=[series.engine])
+    if p.contactLoop != "generic":
+        # SphereContactLoop takes the pairs of mask-1 spheres: the bodies that meet particles with mask 1
+        # (the flat faces, the die wall, the clumps holding them) get a bit of their own besides, which no
+        # other body has (the interface bits are 2, 4, 8...), so that they meet exactly what they met before
+        particles = set(ids)
+        for b in O.bodies:
+            if b.groupMask == PARTICLE_BIT and b.id not in particles:
+                b.groupMask = PARTICLE_BIT | OWN_LOOP_BIT
+    O.engines = engines.standard_engines(extra=[series.engine], contact_loop=p.contactLoop)
     O.dt = timestep.scene_time_step(p, coordination=2)
     O.trackEnergy = True
     return dict(case=p.case, ids=ids, x0=x0, elements=elements, members=members, order=order, front=front, die=die, series=series,
