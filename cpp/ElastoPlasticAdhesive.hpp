@@ -199,6 +199,9 @@ public:
 	boost::python::list separatedHistory();
 	//! Take over the contact history of another instance (e.g. the law of the engines being replaced).
 	void                adoptHistory(const shared_ptr<Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive>& other);
+	//! Take over kept histories of separated pairs given as Phys (SphereContactLoop.separatedHistory() of the engines
+	//! being replaced); a pair this law already keeps stays as it is.
+	void                adoptSeparated(const boost::python::list& histories);
 	//! The separated contacts, current ones only (for recorders), after a purge.
 	std::vector<shared_ptr<ElastoPlasticAdhesivePhys>> separatedContacts();
 	// clang-format off
@@ -215,6 +218,7 @@ public:
 		/*ctor*/,
 		.def("countSeparated",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::countSeparated,"Number of separated contacts whose history is kept (after a purge).")
 		.def("separatedHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::separatedHistory,"List of the :yref:`ElastoPlasticAdhesivePhys` of separated contacts (their history, keyed by id1, id2), after a purge.")
+		.def("adoptSeparated",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::adoptSeparated,"Keep these histories of separated pairs (:yref:`ElastoPlasticAdhesivePhys` with id1 < id2, e.g. ``SphereContactLoop.separatedHistory()`` of engines being replaced: ``engines.replace_engines`` does it) for the pairs' next contacts; pairs already kept here stay as they are.")
 		.def("purgeHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::purgeHistory,"Drop the histories whose bodies no longer exist; returns how many were dropped.")
 		.def("adoptHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::adoptHistory,"Take over the contact histories of another instance of this law (when O.engines are replaced).")
 		.def("countHistory",&Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::countHistory,"Number of histories kept (live and separated contacts), after a purge.")

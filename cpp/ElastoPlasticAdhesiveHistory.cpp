@@ -90,6 +90,27 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::adoptHistory(
 	}
 }
 
+void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::adoptSeparated(const boost::python::list& histories)
+{
+	scene = Omega::instance().getScene().get(); // called from Python: the current scene
+	const std::lock_guard<std::mutex> lock(historyMutex);
+	if (!historyIndexBuilt) rebuildHistoryIndex();
+	const auto& bodies = *scene->bodies;
+	for (long i = 0; i < boost::python::len(histories); ++i) {
+		shared_ptr<ElastoPlasticAdhesivePhys> p = boost::python::extract<shared_ptr<ElastoPlasticAdhesivePhys>>(histories[i]);
+		if (!p || p->id1 < 0 || p->id2 <= p->id1 || p->id2 >= static_cast<int>(bodies.size()) || !bodies[p->id1] || !bodies[p->id2])
+			throw std::invalid_argument("Law2.adoptSeparated: histories[" + std::to_string(i) + "] is not the history of a pair of existing bodies (id1 < id2)");
+		const long long k = key(p->id1, p->id2);
+		if (historyIndex.count(k)) continue;
+		p->separated    = true;
+		p->registeredBy = this;
+		p->body1        = bodies[p->id1];
+		p->body2        = bodies[p->id2];
+		historyIndex[k] = contactHistory.size();
+		contactHistory.push_back(p);
+	}
+}
+
 // Called once per interaction and law instance (not per step): a new contact resumes the history of
 // its pair if the two bodies are the same objects; a live contact that another instance started
 // (O.engines replaced, or after O.load) is taken into this law's history as it is.

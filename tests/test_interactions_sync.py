@@ -198,3 +198,42 @@ def test_an_engine_between_the_loop_and_interaction_loop_is_refused():
     O.engines = O.engines[:i + 1] + [PyRunner(command="pass", iterPeriod=1)] + O.engines[i + 1:]
     with pytest.raises(ValueError, match="right before the InteractionLoop.*PyRunner"):
         O.step()
+
+
+@pytest.mark.parametrize("to", ["own", "generic"])
+def test_replace_engines_hands_the_loop_contacts_and_histories_over(to):
+    """engines.replace_engines from engines with SphereContactLoop (to a new loop, or to the generic path): a
+    plastic contact in progress (h0 = 5 h_y) and the kept history of a separated pair (h0 = 6 h_y) go to
+    the new engines: at 4 h_y both forces lie on their unloading curves (reference_law.py), not on the
+    plastic curve a fresh contact would follow."""
+    from yade import O, utils
+    from test_history_lifecycle import AL, R
+    from yade_ext import materials
+    mat = materials.aluminium(adhesion=False, friction=False)
+    O.materials.append(mat)
+    pairs = []
+    for y in (0.0, 10 * R):
+        pairs.append(O.bodies.append([utils.sphere((0, y, 0), R, material=mat, fixed=True),
+                                      utils.sphere((10 * R, y, 0), R, material=mat, fixed=True)]))
+    O.engines = engines.standard_engines(integrator=False, contact_loop="own")
+    O.dt = 1e-9
+
+    def set_overlaps(hs):
+        for (a, b), h in zip(pairs, hs):
+            O.bodies[b].state.pos = O.bodies[a].state.pos + (2 * R - h, 0, 0)
+        O.step()
+
+    for h in np.linspace(0, 6 * PAIR.hy, 60):
+        set_overlaps((min(h, 5 * PAIR.hy), h))
+    set_overlaps((5 * PAIR.hy, -0.5 * R))  # the second pair opens: its history is kept by the loop
+    set_overlaps((5 * PAIR.hy, -8 * R))
+    assert next(e for e in O.engines if e.label == engines.CONTACT_LOOP_LABEL).countSeparated() == 1
+    engines.replace_engines(engines.standard_engines(integrator=False, contact_loop=to))
+    set_overlaps((4 * PAIR.hy, -8 * R))
+    set_overlaps((4 * PAIR.hy, 4 * PAIR.hy))
+    for (a, b), h0 in zip(pairs, (5 * PAIR.hy, 6 * PAIR.hy)):
+        I = O.interactions[a, b]
+        Fu, _ = ref.unloading(PAIR, h0, 4 * PAIR.hy)
+        assert I.phys.maxOverlap == pytest.approx(h0, rel=1e-12)
+        assert_allclose(I.phys.normalForce.norm(), Fu, rtol=1e-9)
+        assert Fu < 0.9 * ref.plastic(PAIR, 4 * PAIR.hy)

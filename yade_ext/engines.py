@@ -161,15 +161,24 @@ def separated_history(omega=None):
 
 def replace_engines(new_engines, omega=None):
     """Set ``O.engines = new_engines`` keeping the contact history: the new engines' Law2 adopts the
-    histories (separated contacts included) kept by the current one. A bare ``O.engines = ...``
+    histories (separated contacts included) kept by the current one, and a SphereContactLoop's contacts and
+    kept histories are handed over too (to a new loop or to the generic path). A bare ``O.engines = ...``
     with a new Law2 starts without the separated contacts' histories (the law warns). New engines
     without our Law2 (another contact law) take no history."""
+    from yade.wrapper import SphereContactLoop
     if omega is None:
         from yade import O as omega
     try:
         old = contact_law(omega)
     except LookupError:
         old = None
+    loops = [e for e in omega.engines if isinstance(e, SphereContactLoop) and not e.dead]
+    # a SphereContactLoop's contacts into the container (the new engines take them over from there, as
+    # the generic path's), and its kept histories of separated pairs for the new law
+    loop_separated = []
+    for e in loops:
+        SphereContactLoop.syncInteractions()
+        loop_separated += e.separatedHistory()
     omega.engines = list(new_engines)
     if old is not None:
         try:
@@ -178,4 +187,5 @@ def replace_engines(new_engines, omega=None):
             new = None
         if new is not None and new is not old:
             new.adoptHistory(old)
+            new.adoptSeparated(loop_separated)
     return omega.engines
