@@ -41,6 +41,21 @@ namespace epa {
 		R    elasticEnergy { 0 };
 	};
 
+	//! What a pair keeps across separation and a new contact of it resumes (ElastoPlasticAdhesivePhys::resumeFrom's
+	//! fields): the normal history and the accumulated energies; the rest starts afresh.
+	template <class R, class V> ContactVariables<R, V> keptHistory(const ContactVariables<R, V>& v)
+	{
+		ContactVariables<R, V> kept;
+		kept.yielded             = v.yielded;
+		kept.maxOverlap          = v.maxOverlap;
+		kept.maxContactRadius    = v.maxContactRadius;
+		kept.residualOverlap     = v.residualOverlap;
+		kept.plasticDissipation  = v.plasticDissipation;
+		kept.adhesionWork        = v.adhesionWork;
+		kept.frictionDissipation = v.frictionDissipation;
+		return kept;
+	}
+
 	enum class StepStatus : int { Closed = 0, Opened = 1, NonFiniteForce = 2 };
 
 	//! What a step hands to the energy tracker.

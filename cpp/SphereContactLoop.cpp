@@ -83,17 +83,7 @@ void SphereContactLoop::newContact(size_t k)
 	Record& r = pairRecords[k];
 	setConstants(k);
 	// a new contact of the pair resumes its history; the rest starts afresh (a new Phys on the generic path)
-	Variables fresh;
-	if (p.hasHistory) {
-		fresh.yielded             = r.v.yielded;
-		fresh.maxOverlap          = r.v.maxOverlap;
-		fresh.maxContactRadius    = r.v.maxContactRadius;
-		fresh.residualOverlap     = r.v.residualOverlap;
-		fresh.plasticDissipation  = r.v.plasticDissipation;
-		fresh.adhesionWork        = r.v.adhesionWork;
-		fresh.frictionDissipation = r.v.frictionDissipation;
-	}
-	r.v          = fresh;
+	r.v          = p.hasHistory ? epa::keptHistory(r.v) : Variables();
 	r.bulkForce = r.bulkStiffness = 0; // a new Phys on the generic path
 	p.hasHistory = true;
 }

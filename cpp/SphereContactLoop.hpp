@@ -238,7 +238,7 @@ private:
 	bool             gather();                        // false if the particle set changed
 	bool             needsRebuild() const;
 	void             rebuild();                       // the neighbour list, keeping every pair's state
-	void             importGenericContacts(bool takeState); // takeState false: drop them (mirrors of a saved run)
+	void             importGenericContacts();
 	void             removeParticlePairs();           // from the container, keeping the others' order
 	void             takeBackMirrors();
 	void             mirror(size_t k);

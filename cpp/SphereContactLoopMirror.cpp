@@ -140,15 +140,7 @@ boost::python::list SphereContactLoop::separatedHistory()
                 shared_ptr<Interaction> I(new Interaction(id1, id2));
                 ip2->go(b1->material, b2->material, I);
                 auto ph = boost::static_pointer_cast<ElastoPlasticAdhesivePhys>(I->phys);
-                Variables kept; // what a separated pair keeps (newContact resumes these)
-                kept.yielded             = v.yielded;
-                kept.maxOverlap          = v.maxOverlap;
-                kept.maxContactRadius    = v.maxContactRadius;
-                kept.residualOverlap     = v.residualOverlap;
-                kept.plasticDissipation  = v.plasticDissipation;
-                kept.adhesionWork        = v.adhesionWork;
-                kept.frictionDissipation = v.frictionDissipation;
-                ph->storeVariables(kept, Vector3r::Zero());
+                ph->storeVariables(epa::keptHistory(v), Vector3r::Zero()); // what newContact resumes
                 ph->id1       = id1;
                 ph->id2       = id2;
                 ph->separated = true;

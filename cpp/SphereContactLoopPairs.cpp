@@ -13,14 +13,8 @@ namespace yade {
 
 // Contacts the generic path made between particles (a run started without this engine, a scene
 // loaded from such a run): their state is parked for rebuild() and the interactions leave the container.
-// With takeState false (a scene saved by this engine, whose saved state restoreSaved takes), those in the
-// container are its mirrors (SphereContactLoopMirror.cpp) and only leave it.
-void SphereContactLoop::importGenericContacts(bool takeState)
+void SphereContactLoop::importGenericContacts()
 {
-	if (!takeState) {
-		removeParticlePairs();
-		return;
-	}
 	std::vector<std::pair<Body::id_t, Body::id_t>> drop;
 	for (const auto& I : *scene->interactions) {
 		if (!particlePair(I->getId1(), I->getId2())) continue;
@@ -54,13 +48,7 @@ void SphereContactLoop::importGenericContacts(bool takeState)
 		if (p->id1 < 0 || p->id2 < 0 || p->id1 >= (int)localOf.size() || p->id2 >= (int)localOf.size()) continue;
 		if (localOf[p->id1] < 0 || localOf[p->id2] < 0 || parked.count(key(p->id1, p->id2))) continue;
 		Parked q;
-		q.v.yielded             = p->yielded;
-		q.v.maxOverlap          = p->maxOverlap;
-		q.v.maxContactRadius    = p->maxContactRadius;
-		q.v.residualOverlap     = p->residualOverlap;
-		q.v.plasticDissipation  = p->plasticDissipation;
-		q.v.adhesionWork        = p->adhesionWork;
-		q.v.frictionDissipation = p->frictionDissipation;
+		q.v                     = epa::keptHistory(p->variables());
 		q.body1                 = Body::byId(p->id1, scene);
 		q.body2                 = Body::byId(p->id2, scene);
 		parked[key(p->id1, p->id2)] = q;

@@ -133,7 +133,10 @@ void SphereContactLoop::setUp()
 	pos.resize(particleIds.size());
 	vel.resize(particleIds.size());
 	angVel.resize(particleIds.size());
-	importGenericContacts(/*takeState*/ !restorePending);
+	// a scene saved by this engine: its saved state is restoreSaved's, and the particle pairs in the
+	// container are the contacts read before the save (SphereContactLoopMirror.cpp): they only leave it
+	if (restorePending) removeParticlePairs();
+	else importGenericContacts();
 	ready = true;
 	// yade_ext/interactions_view.py: Python's reads of O.interactions find this engine's contacts
 	static std::once_flag viewInstalled;

@@ -105,14 +105,14 @@ def test_save_and_load_with_the_contacts_read_continues_identically():
     from yade import O
     box_scene("own")
     runner.run_steps(300)
-    n_real = O.interactions.countReal()
     O.saveTmp("sync")
     runner.run_steps(300)
     first = state()
     O.loadTmp("sync")
     loop = next(e for e in O.engines if type(e).__name__ == "SphereContactLoop")
     runner.run_steps(1)
-    assert O.interactions.countReal() <= n_real
+    ids = {b.id for b in O.bodies if type(b.shape).__name__ == "Sphere"}
+    assert not any(I.id1 in ids and I.id2 in ids for I in interactions_view.unsynced_interactions())
     runner.run_steps(299)
     second = state()
     assert loop.contactCount > 0
@@ -176,8 +176,8 @@ def test_reading_while_o_run_steps_in_another_thread_is_refused():
     """Putting contacts into the container while O.run() steps the scene would race with the step: the
     error says what to do; after O.pause() the read works."""
     from yade import O
-    box_scene("own", n_side=3)
-    runner.run_steps(5)
+    box_scene("own")
+    runner.run_steps(300)
     O.run()
     try:
         with pytest.raises(RuntimeError, match=r"O.pause\(\)"):
@@ -185,7 +185,11 @@ def test_reading_while_o_run_steps_in_another_thread_is_refused():
     finally:
         O.pause()
         O.wait()
-    assert O.interactions.countReal() >= 0
+    # paused: the read works, and lists the loop's contacts with the walls' (those in the container itself)
+    loop = next(e for e in O.engines if e.label == engines.CONTACT_LOOP_LABEL)
+    in_container = sum(1 for I in interactions_view.unsynced_interactions() if I.isReal)
+    assert loop.contactCount > 0
+    assert O.interactions.countReal() == loop.contactCount + in_container
 
 
 def test_an_engine_between_the_loop_and_interaction_loop_is_refused():

@@ -43,7 +43,7 @@ def test_the_default_contact_loop_meets_the_reference():
     from yade.wrapper import SphereContactLoop
     summary, _ = regression.run_and_compare("chain_1d", "paperA_default", contactLoop="auto")
     loop = next(e for e in O.engines if isinstance(e, SphereContactLoop))
-    assert not loop.dead and loop.genericBecause == "" and loop.particleCount == 100
+    assert not loop.dead and loop.genericBecause == "" and loop.particleCount == regression.reference_runs("chain_1d")["paperA_default"].nParticles
 
 
 def test_every_reference_is_covered():

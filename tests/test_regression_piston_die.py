@@ -27,7 +27,7 @@ def test_the_default_contact_loop_meets_the_reference():
     from yade.wrapper import SphereContactLoop
     regression.run_and_compare("piston_die", "D_adhesion", contactLoop="auto")
     loop = next(e for e in O.engines if isinstance(e, SphereContactLoop))
-    assert not loop.dead and loop.genericBecause == "" and loop.particleCount == 100
+    assert not loop.dead and loop.genericBecause == "" and loop.particleCount == regression.reference_runs("piston_die")["D_adhesion"].nParticles
 
 
 def test_every_reference_is_covered():

@@ -69,12 +69,13 @@ CONTACT_LOOP_LABEL = "sphereContactLoop"
 NON_PARTICLE_MASK = 3
 
 
-def mark_non_particles(ids):
-    """Give the bodies ``ids`` (tools, walls) NON_PARTICLE_MASK, as contact_loop='own' needs; with the
-    generic path this changes no contact (every pair that met before still shares a bit)."""
+def mark_non_particles(ids, mask=NON_PARTICLE_MASK):
+    """Give the bodies ``ids`` (tools, walls) ``mask``, as contact_loop='own' needs (a mask other than the
+    particles', sharing their bit); with the generic path this changes no contact as long as ``mask`` adds
+    no bit another body has (every pair that met before still shares a bit, and no new pair does)."""
     from yade import O
     for i in ids:
-        O.bodies[i].groupMask = NON_PARTICLE_MASK
+        O.bodies[i].groupMask = mask
 
 
 def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=True, functors=None,
@@ -175,10 +176,9 @@ def replace_engines(new_engines, omega=None):
     loops = [e for e in omega.engines if isinstance(e, SphereContactLoop) and not e.dead]
     # a SphereContactLoop's contacts into the container (the new engines take them over from there, as
     # the generic path's), and its kept histories of separated pairs for the new law
-    loop_separated = []
-    for e in loops:
+    loop_separated = [h for e in loops for h in e.separatedHistory()]
+    if loops:
         SphereContactLoop.syncInteractions()
-        loop_separated += e.separatedHistory()
     omega.engines = list(new_engines)
     if old is not None:
         try:

@@ -117,7 +117,3 @@ def unsynced_interactions():
     from yade import O
     return _ORIGINAL["interactions"].__get__(O) if _ORIGINAL else O.interactions
 
-
-def installed():
-    """Whether :func:`install` has run in this process."""
-    return bool(_ORIGINAL)

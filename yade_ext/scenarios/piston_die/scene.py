@@ -78,9 +78,8 @@ def build(p):
         # (the flat faces, the die wall, the clumps holding them) get a bit of their own besides, which no
         # other body has (the interface bits are 2, 4, 8...), so that they meet exactly what they met before
         particles = set(ids)
-        for b in O.bodies:
-            if b.groupMask == PARTICLE_BIT and b.id not in particles:
-                b.groupMask = PARTICLE_BIT | OWN_LOOP_BIT
+        engines.mark_non_particles([b.id for b in O.bodies if b.groupMask == PARTICLE_BIT and b.id not in particles],
+                                   mask=PARTICLE_BIT | OWN_LOOP_BIT)
     O.engines = engines.standard_engines(extra=[series.engine], contact_loop=p.contactLoop)
     O.dt = timestep.scene_time_step(p, coordination=2)
     O.trackEnergy = True
