@@ -54,16 +54,16 @@ bool SphereContactLoop::gather()
 {
 	if (scene->bodies->size() != bodiesSeen) return false;
 	const auto& bodies = *scene->bodies;
-	for (size_t i = 0; i < particleIds.size(); ++i) {
-		const shared_ptr<Body>& b = bodies[particleIds[i]];
-		if (!b || b.get() != particleBodies[i]) return false;
+	for (size_t i = 0; i < nParticles; ++i) {
+		const shared_ptr<Body>& b = bodies[localIds[i]];
+		if (!b || b.get() != localBodies[i]) return false;
 		const State& s = *b->state;
 		pos[i]         = s.pos;
 		vel[i]         = s.vel;
 		angVel[i]      = s.angVel;
 		if (static_cast<const Sphere*>(b->shape.get())->radius != radius[i]) return false;
 	}
-	return true;
+	return gatherTools();
 }
 
 bool SphereContactLoop::needsRebuild() const
@@ -72,7 +72,7 @@ bool SphereContactLoop::needsRebuild() const
 	const Real limit2 = 0.25 * skinUsed * skinUsed;
 	for (size_t i = 0; i < pos.size(); ++i)
 		if ((pos[i] - posAtBuild[i]).squaredNorm() > limit2) return true;
-	return false;
+	return toolsMoved();
 }
 
 void SphereContactLoop::energyIds() { epa::lookUpLawEnergySlots(*scene->energy, elasticIx, plasticIx, adhesionIx, frictionIx); }
@@ -86,6 +86,108 @@ void SphereContactLoop::newContact(size_t k)
 	r.v          = p.hasHistory ? epa::keptHistory(r.v) : Variables();
 	r.bulkForce = r.bulkStiffness = 0; // a new Phys on the generic path
 	p.hasHistory = true;
+}
+
+// ScGeom::precompute's rotation of the contact's frame, then the Law2's work on pair k (its go()).
+void SphereContactLoop::lawStep(size_t k, bool isNew, Real h, const Vector3r& n, const Vector3r& contactPoint, const PairMotion& m, ThreadSums& s)
+{
+	Pair&    p = pairList[k];
+	Record&  r = pairRecords[k];
+	Vector3r orthonormalAxis = Vector3r::Zero(), twistAxis = Vector3r::Zero();
+	if (!isNew) { // ScGeom::precompute
+		orthonormalAxis  = r.normal.cross(n);
+		const Real angle = step.dt * 0.5 * r.normal.dot(*m.w1 + *m.w2);
+		twistAxis        = angle * r.normal;
+	}
+	r.normal       = n;
+	r.contactPoint = contactPoint;
+	if (isNew) {
+#ifdef YADE_OPENMP
+#pragma omp critical(SphereContactLoopNewContact)
+#endif
+		newContact(k);
+		p.active = true;
+	}
+	++s.contacts;
+	if (!p.valid) return; // the Ip2 reported the invalid parameter; apply nothing
+	if (!std::isfinite(h)) {
+		std::ostringstream o;
+		o << "ElastoPlasticAdhesive: non-finite overlap h=" << h << " between bodies " << p.id1 << " and " << p.id2 << " at iteration " << scene->iter;
+		ElastoPlasticAdhesiveFaultCheck::report(o.str());
+		r.v.normalForce = 0;
+		r.v.shearForce  = Vector3r::Zero();
+		return;
+	}
+	// the tangential displacement of the contact points over the step (the Law2's contactPointShear)
+	const Vector3r c1 = r.contactPoint - *m.x1;
+	const Vector3r c2 = r.contactPoint - *m.x2;
+	Vector3r       vt = (*m.v2 + m.w2->cross(c2)) - (*m.v1 + m.w1->cross(c1));
+	vt -= n.dot(vt) * n;
+	const Vector3r du = vt * step.dt;
+	Vector3r       FtRotated(r.v.shearForce);
+	rotateShear(FtRotated, orthonormalAxis, twistAxis);
+	epa::StepEnergies<Real> e;
+	const auto              inverseMass = [&]() {
+                const auto& bodies = *scene->bodies;
+                return epa::inverseTangentialMass(*bodies[p.id1], r.contactPoint, scene) + epa::inverseTangentialMass(*bodies[p.id2], r.contactPoint, scene);
+	};
+	const epa::PairConstants<Real> kc     = pairConstants(r);
+	const epa::StepStatus          status = epa::advanceContact(
+                kc, r.v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, step.dt, step.slidingStopFraction, step.keepSeparated, step.track, inverseMass);
+	if (status == epa::StepStatus::NonFiniteForce) {
+		std::ostringstream o;
+		o << "ElastoPlasticAdhesive: non-finite normal force between bodies " << p.id1 << " and " << p.id2 << " (h=" << h << " m) at iteration "
+		  << scene->iter;
+		ElastoPlasticAdhesiveFaultCheck::report(o.str());
+		r.v.normalForce = 0;
+		r.v.shearForce  = Vector3r::Zero();
+		return;
+	}
+	if (step.track) {
+		if (status == epa::StepStatus::Closed) {
+			s.elastic += e.elastic;
+			s.plastic += e.plastic;
+		}
+		s.adhesion += e.adhesion;
+		s.friction += e.friction;
+	}
+	if (status == epa::StepStatus::Opened) {
+		p.active = false; // the history stays in the record
+		if (s.bulkOut) r.bulkForce = r.bulkStiffness = 0;
+		--s.contacts;
+		return;
+	}
+	if (s.bulkOut) { // BulkResponse sets them for the contacts with a bulk side (this step's friction has used them)
+		s.bulkOut->push_back({ long(k), p.id1, p.id2, h, r.v.contactRadius, n });
+		r.bulkForce = r.bulkStiffness = 0;
+	}
+	// LawFunctor::applyForceAtContactPoint, into this thread's buffer
+	const Vector3r f = -(r.v.normalForce * n) - r.v.shearForce;
+	auto&          F = *s.F;
+	auto&          T = *s.T;
+	F[p.a] += f;
+	T[p.a] += (r.contactPoint - *m.x1).cross(f);
+	F[p.b] += -f;
+	T[p.b] += -(r.contactPoint - *m.x2).cross(f);
+}
+
+// Ig2_Sphere_Sphere_ScGeom's geometry of a particle pair
+void SphereContactLoop::stepParticlePair(size_t k, ThreadSums& s)
+{
+	const Pair&    p = pairList[k];
+	const int      a = p.a, b = p.b;
+	const Vector3r d = pos[b] - pos[a];
+	const Real     ra = radius[a], rb = radius[b];
+	bool           isNew = false;
+	if (!p.active) { // Ig2_Sphere_Sphere_ScGeom: no geometry while the spheres do not touch
+		const Real touch = ra + rb;
+		if (touch * touch - d.squaredNorm() < 0) return;
+		isNew = true;
+	}
+	const Real     norm = d.norm();
+	const Vector3r n    = d / norm;
+	const Real     h    = ra + rb - norm;
+	lawStep(k, isNew, h, n, pos[a] + (ra - 0.5 * h) * n, PairMotion { &pos[a], &vel[a], &angVel[a], &pos[b], &vel[b], &angVel[b] }, s);
 }
 
 void SphereContactLoop::action()
@@ -104,27 +206,26 @@ void SphereContactLoop::action()
 		}
 		if (restorePending) restoreSaved();
 	}
-	if (!gather()) { // a particle was added, erased, replaced or resized
+	if (!gather()) { // a particle or a tool was added, erased, replaced or resized
 		setUp();
 		gather();
 	}
 	if (needsRebuild()) rebuild();
 
-	const Real dt                  = scene->dt;
-	const bool track               = scene->trackEnergy;
-	const bool keepSeparated       = law->keepSeparated;
-	const Real slidingStopFraction = law->slidingStopFraction;
-	if (track) energyIds();
+	step.dt                  = scene->dt;
+	step.track               = scene->trackEnergy;
+	step.keepSeparated       = law->keepSeparated;
+	step.slidingStopFraction = law->slidingStopFraction;
+	if (step.track) energyIds();
 	const int    nThreads = std::max(1, std::min(threadCount(), int(pairList.size() / 256) + 1));
-	const size_t nP       = particleIds.size();
+	const size_t nLocal   = localIds.size();
 	threadForce.resize(nThreads);
 	threadTorque.resize(nThreads);
 	const bool recordBulk = bulkArmedAt + 1 == scene->iter;
 	if (recordBulk) bulkEntries.resize(nThreads);
 	bulkRecordedAt = -2;
-	std::vector<Real> eElastic(nThreads, 0), ePlastic(nThreads, 0), eAdhesion(nThreads, 0), eFriction(nThreads, 0);
-	std::vector<int>  contactsOf(nThreads, 0);
-	const long        nPairs = long(pairList.size());
+	std::vector<ThreadSums> sums(nThreads);
+	const long              nSphere = long(firstToolPair), nTool = long(pairList.size() - firstToolPair);
 
 #ifdef YADE_OPENMP
 #pragma omp parallel num_threads(nThreads)
@@ -135,138 +236,43 @@ void SphereContactLoop::action()
 #else
 		const int t = 0;
 #endif
-		std::vector<Vector3r>& F = threadForce[t];
-		std::vector<Vector3r>& T = threadTorque[t];
-		F.assign(nP, Vector3r::Zero());
-		T.assign(nP, Vector3r::Zero());
-		std::vector<BulkEntry>* bulkOut = recordBulk ? &bulkEntries[t] : nullptr;
-		if (bulkOut) bulkOut->clear();
-		// contiguous blocks of the Morton-ordered pairs: each thread a region of the packing
-		const long k0 = nPairs * t / nThreads, k1 = nPairs * (t + 1) / nThreads;
-		Real       sElastic = 0, sPlastic = 0, sAdhesion = 0, sFriction = 0;
-		int        contacts = 0;
-		for (long k = k0; k < k1; ++k) {
-			Pair&          p  = pairList[k];
-			const int      a = p.a, b = p.b;
-			const Vector3r d  = pos[b] - pos[a];
-			const Real     ra = radius[a], rb = radius[b];
-			bool           isNew = false;
-			if (!p.active) { // Ig2_Sphere_Sphere_ScGeom: no geometry while the spheres do not touch
-				const Real touch = ra + rb;
-				if (touch * touch - d.squaredNorm() < 0) continue;
-				isNew = true;
-			}
-			Record&        r    = pairRecords[k];
-			const Real     norm = d.norm();
-			const Vector3r n    = d / norm;
-			const Real     h    = ra + rb - norm;
-			r.contactPoint      = pos[a] + (ra - 0.5 * h) * n;
-			Vector3r orthonormalAxis = Vector3r::Zero(), twistAxis = Vector3r::Zero();
-			if (!isNew) { // ScGeom::precompute
-				orthonormalAxis  = r.normal.cross(n);
-				const Real angle = dt * 0.5 * r.normal.dot(angVel[a] + angVel[b]);
-				twistAxis        = angle * r.normal;
-			}
-			r.normal = n;
-			if (isNew) {
-#ifdef YADE_OPENMP
-#pragma omp critical(SphereContactLoopNewContact)
-#endif
-				newContact(k);
-				p.active = true;
-			}
-			++contacts;
-			if (!p.valid) continue; // the Ip2 reported the invalid parameter; apply nothing
-			if (!std::isfinite(h)) {
-				std::ostringstream o;
-				o << "ElastoPlasticAdhesive: non-finite overlap h=" << h << " between bodies " << particleIds[a] << " and " << particleIds[b]
-				  << " at iteration " << scene->iter;
-				ElastoPlasticAdhesiveFaultCheck::report(o.str());
-				r.v.normalForce = 0;
-				r.v.shearForce  = Vector3r::Zero();
-				continue;
-			}
-			// the tangential displacement of the contact points over the step (the Law2's contactPointShear)
-			const Vector3r c1 = r.contactPoint - pos[a];
-			const Vector3r c2 = r.contactPoint - pos[b];
-			Vector3r       vt = (vel[b] + angVel[b].cross(c2)) - (vel[a] + angVel[a].cross(c1));
-			vt -= n.dot(vt) * n;
-			const Vector3r du = vt * dt;
-			Vector3r       FtRotated(r.v.shearForce);
-			rotateShear(FtRotated, orthonormalAxis, twistAxis);
-			epa::StepEnergies<Real> e;
-			const auto              inverseMass = [&]() {
-                                const auto& bodies = *scene->bodies;
-                                return epa::inverseTangentialMass(*bodies[particleIds[a]], r.contactPoint, scene)
-                                        + epa::inverseTangentialMass(*bodies[particleIds[b]], r.contactPoint, scene);
-			};
-			const epa::PairConstants<Real> kc     = pairConstants(r);
-			const epa::StepStatus          status = epa::advanceContact(
-			        kc, r.v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, dt, slidingStopFraction, keepSeparated, track, inverseMass);
-			if (status == epa::StepStatus::NonFiniteForce) {
-				std::ostringstream o;
-				o << "ElastoPlasticAdhesive: non-finite normal force between bodies " << particleIds[a] << " and " << particleIds[b] << " (h=" << h
-				  << " m) at iteration " << scene->iter;
-				ElastoPlasticAdhesiveFaultCheck::report(o.str());
-				r.v.normalForce = 0;
-				r.v.shearForce  = Vector3r::Zero();
-				continue;
-			}
-			if (track) {
-				if (status == epa::StepStatus::Closed) {
-					sElastic += e.elastic;
-					sPlastic += e.plastic;
-				}
-				sAdhesion += e.adhesion;
-				sFriction += e.friction;
-			}
-			if (status == epa::StepStatus::Opened) {
-				p.active = false; // the history stays in the record
-				if (bulkOut) r.bulkForce = r.bulkStiffness = 0;
-				--contacts;
-				continue;
-			}
-			if (bulkOut) { // BulkResponse sets them for the contacts with a bulk side (this step's friction has used them)
-				bulkOut->push_back({ k, p.id1, p.id2, h, r.v.contactRadius, n });
-				r.bulkForce = r.bulkStiffness = 0;
-			}
-			// LawFunctor::applyForceAtContactPoint, into this thread's buffer
-			const Vector3r f = -(r.v.normalForce * n) - r.v.shearForce;
-			F[a] += f;
-			T[a] += (r.contactPoint - pos[a]).cross(f);
-			F[b] += -f;
-			T[b] += -(r.contactPoint - pos[b]).cross(f);
-		}
-		eElastic[t]   = sElastic;
-		ePlastic[t]   = sPlastic;
-		eAdhesion[t]  = sAdhesion;
-		eFriction[t]  = sFriction;
-		contactsOf[t] = contacts;
+		ThreadSums& s = sums[t];
+		s.F           = &threadForce[t];
+		s.T           = &threadTorque[t];
+		s.F->assign(nLocal, Vector3r::Zero());
+		s.T->assign(nLocal, Vector3r::Zero());
+		s.bulkOut = recordBulk ? &bulkEntries[t] : nullptr;
+		if (s.bulkOut) s.bulkOut->clear();
+		// contiguous blocks of the Morton-ordered pairs: each thread a region of the packing; then of the tool pairs
+		for (long k = nSphere * t / nThreads, k1 = nSphere * (t + 1) / nThreads; k < k1; ++k)
+			stepParticlePair(size_t(k), s);
+		for (long k = nTool * t / nThreads, k1 = nTool * (t + 1) / nThreads; k < k1; ++k)
+			stepToolPair(size_t(nSphere + k), s);
 #ifdef YADE_OPENMP
 #pragma omp barrier
 #pragma omp for schedule(static)
 #endif
-		for (long i = 0; i < long(nP); ++i) {
+		for (long i = 0; i < long(nLocal); ++i) {
 			Vector3r f = threadForce[0][i], m = threadTorque[0][i];
 			for (int u = 1; u < nThreads; ++u) {
 				f += threadForce[u][i];
 				m += threadTorque[u][i];
 			}
-			scene->forces.addForce(particleIds[i], f);
-			scene->forces.addTorque(particleIds[i], m);
+			scene->forces.addForce(localIds[i], f);
+			scene->forces.addTorque(localIds[i], m);
 		}
 	}
 	contactCount = 0;
 	for (int t = 0; t < nThreads; ++t)
-		contactCount += contactsOf[t];
+		contactCount += sums[t].contacts;
 	if (recordBulk) bulkRecordedAt = scene->iter; // bulkEntries: this step's threads' blocks, in pair order
-	if (track) {
+	if (step.track) {
 		Real sE = 0, sP = 0, sA = 0, sF = 0;
 		for (int t = 0; t < nThreads; ++t) {
-			sE += eElastic[t];
-			sP += ePlastic[t];
-			sA += eAdhesion[t];
-			sF += eFriction[t];
+			sE += sums[t].elastic;
+			sP += sums[t].plastic;
+			sA += sums[t].adhesion;
+			sF += sums[t].friction;
 		}
 		scene->energy->add(sE, epa::elasticStoredName(), elasticIx, /*reset every step*/ true);
 		if (sP != 0) scene->energy->add(sP, epa::plasticDissipationName(), plasticIx, false);

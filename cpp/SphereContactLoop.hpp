@@ -6,8 +6,10 @@
 
 #include "ContactStep.hpp"
 #include <core/Body.hpp>
+#include <core/Shape.hpp>
 #include <core/GlobalEngine.hpp>
 #include <boost/weak_ptr.hpp>
+#include <limits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -22,9 +24,12 @@ class Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive;
     and a collider that keeps about 3x the pairs a sphere-metric list needs (issue 22's profile).
     This engine does the work of the collider, InteractionLoop, Ig2_Sphere_Sphere_ScGeom, the Ip2 and
     the Law2 for the contacts between *particles*: standalone spheres of ElastoPlasticAdhesiveMat
-    sharing one groupMask (``particleMask``). Everything else (particles against facets, walls,
-    boxes, clump members...) stays on the generic path: the collider is told to skip particle pairs
-    (its avoidSelfInteractionMask) and InteractionLoop does the rest.
+    sharing one groupMask (``particleMask``), and between particles and *tools*: facets, boxes and
+    axis-aligned walls of ElastoPlasticAdhesiveMat that meet no body but particles (``takeTools``;
+    SphereContactLoopTools.cpp). Everything else (clump members, hammers against punches, tools that
+    meet other spheres...) stays on the generic path: the collider is told to skip particle pairs
+    (its avoidSelfInteractionMask), the tools leave it (Body.bounded false while this engine holds
+    them) and InteractionLoop does the rest.
 
     - Neighbour list: pairs of particles closer than r1 + r2 + skin (a cell grid), rebuilt when a
       particle has moved skin/2 since the last build (or a particle was added, erased or resized).
@@ -55,8 +60,8 @@ public:
 	using Variables = epa::ContactVariables<Real, Vector3r>;
 	//! One pair of the neighbour list (a < b are local particle indices; ids ascending).
 	struct Pair {
-		Body::id_t id1, id2; // body ids, id1 < id2
-		int  a, b;
+		Body::id_t id1, id2; // body ids: id1 < id2 for two particles; a tool's contact: the tool, then the particle (YADE's order)
+		int  a, b;           // local indices: the particles' are [0, nParticles), the tools' after them
 		bool active;     // the surfaces touch (an interaction would be real)
 		bool hasHistory; // the law has processed this pair (its history is in vars)
 		bool valid;      // pair constants valid (an invalid material: no force, the run stops)
@@ -112,8 +117,10 @@ public:
 		k.yieldOverlap             = r.R0 * m.yieldFactor * m.yieldFactor; // R0 * q * q
 		return k;
 	}
-	Body::id_t                    bodyId(int local) const { return particleIds[local]; }
-	Real                          particleRadius(int local) const { return radius[local]; }
+	Body::id_t                    bodyId(int local) const { return localIds[local]; }
+	//! A particle's radius; a tool's is infinite (a flat body, as the Ip2 takes it)
+	Real particleRadius(int local) const { return size_t(local) < nParticles ? radius[local] : std::numeric_limits<Real>::infinity(); }
+	bool isTool(int local) const { return size_t(local) >= nParticles; }
 	//! The SphereContactLoop of the scene's engines that has set up its particles, or nullptr.
 	static const SphereContactLoop* of(const Scene& scene);
 	//! The same, for BulkResponse, which writes the bulk force and stiffness of each contact (serial engine).
@@ -145,6 +152,7 @@ public:
 	//! Put contacts into the interaction container until the next step (SphereContactLoopMirror.cpp): the pair's,
 	//! body id1's (id2 < 0), or all (id1 < 0). The current scene's engine; nothing without one.
 	static void syncInteractions(long id1, long id2);
+	void        releaseTools();
 	void        mirrorPair(Body::id_t id1, Body::id_t id2);
 	void        mirrorBody(Body::id_t id);
 	void        mirrorAll();
@@ -173,14 +181,19 @@ public:
 		((int,pairCount,0,(Attr::readonly|Attr::noSave),"Pairs in the neighbour list."))
 		((int,contactCount,0,(Attr::readonly|Attr::noSave),"Pairs in contact (real interactions on the generic path) after the last step."))
 		((int,particleCount,0,(Attr::readonly|Attr::noSave),"Particles handled."))
+		((bool,takeTools,true,,"Handle the particles' contacts with tools here too: facets, boxes and axis-aligned walls of ElastoPlasticAdhesiveMat whose groupMask meets no body but particles and tools, with the InteractionLoop's Ig2_Facet_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom at their defaults (the same geometry, statement for statement: cpp/ToolContactGeometry.hpp). The tools leave the collider while this engine holds them (:yref:`Body.bounded` False; :yref:`releaseTools<SphereContactLoop.releaseTools>` gives them back). Not with :yref:`BulkResponse` (its tool contacts stay on the generic path). False: every tool contact on the generic path."))
+		((int,toolCount,0,(Attr::readonly|Attr::noSave),"Tools handled (see takeTools)."))
+		((std::string,toolsGenericBecause,"",(Attr::readonly|Attr::noSave),"Why tools of the scene stay on the generic path ('' if none does), e.g. a tool that meets a sphere that is not a particle."))
 		// the saved state (O.save): packed in preSave, unpacked at the first step after O.load
 		((vector<int>,savedPairs,,(Attr::hidden|Attr::readonly),"Saved pair list: id1, id2, flags, frictionModel per pair."))
 		((vector<Real>,savedRecords,,(Attr::hidden|Attr::readonly),"Saved records (constants, variables, geometry) per pair, then the separated histories."))
 		((vector<int>,savedSeparated,,(Attr::hidden|Attr::readonly),"Saved separated histories: id1, id2 per history."))
 		((vector<Real>,savedBuild,,(Attr::hidden|Attr::readonly),"Saved neighbour-list build: skin, then the particles' positions at the build (id, x, y, z)."))
+		((vector<Real>,savedToolBuild,,(Attr::hidden|Attr::readonly),"Saved tools (held, out of the collider) and their placement at the build: id, position (3), orientation (w, x, y, z) per tool."))
 		,
 		/*ctor*/,
-		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy, bulkForce (of BulkResponse, [N]).")
+		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2 for two particles; the tool, then the particle, for a contact with a tool, as YADE orders it), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy, bulkForce (of BulkResponse, [N]).")
+		.def("releaseTools",&SphereContactLoop::releaseTools,"Give the tools back to the collider (:yref:`Body.bounded` True) and their contacts to the interaction container (as :yref:`syncInteractions<SphereContactLoop.syncInteractions>`), for engines that replace this one (``engines.replace_engines`` calls it); this engine then takes no tools until O.engines change.")
 		.def("countSeparated",&SphereContactLoop::countSeparated,"Histories kept for separated pairs that left the neighbour list.")
 		.def("separatedHistory",&SphereContactLoop::separatedHistory,"The histories of separated particle pairs as :yref:`ElastoPlasticAdhesivePhys` (id1 < id2, ``separated`` True), as the Law2's ``separatedHistory()`` lists those of the generic path (``engines.separated_history()`` gives both). Copies: changing them changes nothing.")
 		.def("syncInteractions",&SphereContactLoop::syncInteractions,(boost::python::arg("id1")=-1,boost::python::arg("id2")=-1),"Put the particle contacts of the current scene's SphereContactLoop into O.interactions until the next step, as ordinary interactions (:yref:`ScGeom`, :yref:`ElastoPlasticAdhesivePhys`; the state after the last step, ``iterMadeReal`` and ``shearInc`` not kept): all of them, those of body ``id1``, or the pair (``id1``, ``id2``). Reading ``O.interactions`` or ``Body.intrs()`` from Python does this for what it reads (yade_ext/interactions_view.py); call it before YADE's C++ utilities that read the container (``utils.getStress``, ``avgNumInteractions``...). Between steps or from an engine of the step, not while O.run() runs in another thread. Erasing a mirrored contact ends it (its history kept, as on the generic path); other changes to it are not taken back.")
@@ -190,15 +203,31 @@ public:
 	DECLARE_LOGGER;
 
 private:
-	// particles (local index = position in particleIds, ids ascending)
-	std::vector<Body::id_t>   particleIds;
-	std::vector<const Body*>  particleBodies; // to notice an id given to another body
+	// the local bodies: the particles (ids ascending), then the tools (ids ascending); local index =
+	// position in localIds. pos, vel, angVel, radius, posAtBuild: the particles'.
+	std::vector<Body::id_t>   localIds;
+	std::vector<const Body*>  localBodies; // to notice an id given to another body
 	std::vector<int>          localOf;        // body id -> local index or -1
 	std::vector<Real>         radius;
 	std::vector<Vector3r>     posAtBuild;
 	std::vector<Vector3r>     pos, vel, angVel;
+	size_t                    nParticles = 0;
+	//! A tool: its kind, shape, its placement gathered at each step and at the last build (SphereContactLoopTools.cpp).
+	struct Tool {
+		enum Kind { FacetTool, BoxTool, WallTool } kind = FacetTool;
+		const Shape* shape = nullptr;
+		Se3r         se3, se3AtBuild;
+		Vector3r     vel { Vector3r::Zero() }, angVel { Vector3r::Zero() };
+		Real         refRadiusFactor = 1; // the ScGeom's radius1 of a contact: this times the sphere's radius (facets: 2)
+	};
+	std::vector<Tool>         tools;
+	Real                      boxDetectionFactor = 1; // Ig2_Box_Sphere_ScGeom.interactionDetectionFactor
+	bool                      toolsReleased      = false;
+	std::vector<Body::id_t>   heldTools; // out of the collider while held (a loaded scene's: from savedToolBuild)
+	//! the pair list: the particle pairs in [0, firstToolPair), the particle-tool pairs after them
 	std::vector<Pair>         pairList;
 	std::vector<Record>       pairRecords;
+	size_t                    firstToolPair = 0;
 	//! The constants of a pair of materials (any R0) and the R0-free factors of those that depend on R0.
 	struct MaterialPair {
 		epa::PairConstants<Real> k;
@@ -206,7 +235,7 @@ private:
 	};
 	//! the distinct pair constants but R0 of the contacts made so far (a few: one per pair of materials)
 	std::vector<MaterialPair> materialConstants;
-	std::vector<boost::weak_ptr<Body>> particleRefs;
+	std::vector<boost::weak_ptr<Body>> localRefs;
 	std::unordered_map<long long, Parked> parked;
 	// per-thread force and torque buffers
 	std::vector<std::vector<Vector3r>> threadForce, threadTorque;
@@ -229,9 +258,19 @@ private:
 	bool                                  pairIndexValid = false;
 	int       elasticIx = -1, plasticIx = -1, adhesionIx = -1, frictionIx = -1;
 
+	//! Both bodies local, one of them a particle: a contact held here.
 	bool particlePair(Body::id_t id1, Body::id_t id2) const
 	{
-		return id1 >= 0 && id2 >= 0 && id1 < (Body::id_t)localOf.size() && id2 < (Body::id_t)localOf.size() && localOf[id1] >= 0 && localOf[id2] >= 0;
+		return id1 >= 0 && id2 >= 0 && id1 < (Body::id_t)localOf.size() && id2 < (Body::id_t)localOf.size() && localOf[id1] >= 0 && localOf[id2] >= 0
+		        && (size_t(localOf[id1]) < nParticles || size_t(localOf[id2]) < nParticles);
+	}
+	//! The pair's key: (tool, particle) for a tool's contact, else (smaller id, larger id).
+	long long pairKey(Body::id_t idA, Body::id_t idB) const
+	{
+		const bool toolA = size_t(localOf[idA]) >= nParticles, toolB = size_t(localOf[idB]) >= nParticles;
+		if (toolA) return key(idA, idB);
+		if (toolB) return key(idB, idA);
+		return key(std::min(idA, idB), std::max(idA, idB));
 	}
 	static long long key(Body::id_t a, Body::id_t b) { return (static_cast<long long>(a) << 32) | static_cast<unsigned int>(b); }
 	void             setUp();                         // particles, collider mask, import of the generic path's contacts
@@ -246,10 +285,37 @@ private:
 	void             checkSyncAllowed() const;
 	void             restoreSaved();
 	void             setConstants(size_t k);          // pair constants from the generic path's Ip2
+	int              materialIndex(const epa::PairConstants<Real>& c); // in materialConstants, added if new
 	void             newContact(size_t k);            // a contact starts: constants, resumed history
 	void             parkAll();                       // every pair with a history into parked (the particle set changes)
 	bool             isCurrent(const Parked& q) const;
 	void             energyIds();
+	// tools (SphereContactLoopTools.cpp)
+	void             setUpTools(int mask);            // which tools to hold; they leave the collider
+	bool             gatherTools();                   // false if a tool changed
+	bool             toolsMoved() const;              // a tool's point moved skin/2 since the build
+	void             buildToolPairs(std::vector<Pair>& out) const; // candidates within r + skin, sorted
+	//! One thread's sums over its block of pairs in a step.
+	struct ThreadSums {
+		std::vector<Vector3r>*  F = nullptr; // forces and torques per local body
+		std::vector<Vector3r>*  T = nullptr;
+		std::vector<BulkEntry>* bulkOut = nullptr;
+		Real                    elastic = 0, plastic = 0, adhesion = 0, friction = 0;
+		int                     contacts = 0;
+	};
+	//! The kinematics of a pair's two bodies in a step (body 1 a particle or a tool, body 2 a particle).
+	struct PairMotion {
+		const Vector3r *x1, *v1, *w1, *x2, *v2, *w2;
+	};
+	//! One step of pair k's contact with this step's geometry (ScGeom::precompute, then the Law2's work):
+	//! the law (cpp/ContactStep.hpp), its energies, and the forces into this thread's buffers.
+	struct StepSettings {
+		Real dt = 0, slidingStopFraction = 0;
+		bool track = false, keepSeparated = false;
+	} step;
+	void lawStep(size_t k, bool isNew, Real h, const Vector3r& n, const Vector3r& contactPoint, const PairMotion& m, ThreadSums& s);
+	void stepParticlePair(size_t k, ThreadSums& s);
+	void stepToolPair(size_t k, ThreadSums& s);
 };
 REGISTER_SERIALIZABLE(SphereContactLoop);
 

@@ -23,9 +23,10 @@ namespace {
 /* A mirror is an ordinary interaction (ScGeom + ElastoPlasticAdhesivePhys) holding a contact's state
    after the last step. It lives in the container until the next step's action(), which takes it out
    before the InteractionLoop could see it (setUp requires that loop right after this engine). What a
-   reader changes in it is not taken back, with one exception that matches the generic path: a mirror
+   reader changes in it is not taken back, with two exceptions that match the generic path: a mirror
    the user erased (O.interactions.erase, which makes it non-real, clear, O.bodies.erase) is a contact
-   erased; it ends and its history stays for the next contact of the pair. */
+   erased; it ends and its history stays for the next contact of the pair. And the Coulomb coefficient
+   set on it (phys.tangensOfFrictionAngle) is the contact's from then on. */
 
 void SphereContactLoop::syncInteractions(long id1, long id2)
 {
@@ -53,13 +54,13 @@ void SphereContactLoop::indexPairs()
 	if (pairIndexValid) return;
 	pairIndex.clear();
 	pairIndex.reserve(2 * pairList.size());
-	pairsOfStart.assign(particleIds.size() + 1, 0);
+	pairsOfStart.assign(localIds.size() + 1, 0);
 	for (size_t k = 0; k < pairList.size(); ++k) {
 		pairIndex[key(pairList[k].id1, pairList[k].id2)] = k;
 		++pairsOfStart[pairList[k].a + 1];
 		++pairsOfStart[pairList[k].b + 1];
 	}
-	for (size_t i = 0; i < particleIds.size(); ++i)
+	for (size_t i = 0; i < localIds.size(); ++i)
 		pairsOfStart[i + 1] += pairsOfStart[i];
 	pairsOf.resize(2 * pairList.size());
 	std::vector<size_t> next(pairsOfStart.begin(), pairsOfStart.end() - 1);
@@ -80,13 +81,15 @@ void SphereContactLoop::mirror(size_t k)
 	const shared_ptr<Body>& b1     = bodies[p.id1];
 	const shared_ptr<Body>& b2     = bodies[p.id2];
 	// a body erased or replaced since the last step: its contacts went with it
-	if (!b1 || !b2 || b1.get() != particleBodies[p.a] || b2.get() != particleBodies[p.b]) return;
+	if (!b1 || !b2 || b1.get() != localBodies[p.a] || b2.get() != localBodies[p.b]) return;
 	if (scene->interactions->found(p.id1, p.id2)) return;
 	const Record&           r = pairRecords[k];
 	shared_ptr<Interaction> I(new Interaction(p.id1, p.id2));
 	ip2->go(b1->material, b2->material, I); // the pair's constants, as on the generic path
 	auto* phys = static_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
 	phys->storeVariables(r.v, r.normal);
+	// the contact's own Coulomb coefficient (set on it earlier, or the materials' when it started)
+	if (p.valid && r.materials >= 0) phys->tangensOfFrictionAngle = materialConstants[r.materials].k.mu;
 	phys->bulkForce     = r.bulkForce;
 	phys->bulkStiffness = r.bulkStiffness;
 	phys->started       = true; // its history is in it (a generic law that continues a saved mirror must not look it up)
@@ -94,7 +97,8 @@ void SphereContactLoop::mirror(size_t k)
 	geom->contactPoint     = r.contactPoint;
 	geom->normal           = r.normal;
 	geom->penetrationDepth = r.v.overlap;
-	geom->radius1          = radius[p.a];
+	// a tool's: as its Ig2 functor sets it (Ig2_Facet_Sphere_ScGeom: twice the sphere's radius)
+	geom->radius1          = isTool(p.a) ? tools[size_t(p.a) - nParticles].refRadiusFactor * radius[p.b] : radius[p.a];
 	geom->radius2          = radius[p.b];
 	I->geom                = geom;
 	I->iterLastSeen        = scene->iter;
@@ -106,13 +110,13 @@ void SphereContactLoop::mirrorPair(Body::id_t id1, Body::id_t id2)
 	if (!holds(id1, id2) || id1 == id2) return;
 	checkSyncAllowed();
 	indexPairs();
-	const auto it = pairIndex.find(key(std::min(id1, id2), std::max(id1, id2)));
+	const auto it = pairIndex.find(pairKey(id1, id2));
 	if (it != pairIndex.end()) mirror(it->second);
 }
 
 void SphereContactLoop::mirrorBody(Body::id_t id)
 {
-	if (!holds(id, id)) return;
+	if (!ready || id < 0 || id >= (Body::id_t)localOf.size() || localOf[id] < 0) return; // a particle or a tool of this engine
 	checkSyncAllowed();
 	indexPairs();
 	const int i = localOf[id];
@@ -150,7 +154,7 @@ boost::python::list SphereContactLoop::separatedHistory()
 	for (size_t k = 0; k < pairList.size(); ++k) {
 		const Pair& p = pairList[k];
 		if (!p.hasHistory || p.active) continue;
-		if (bodies[p.id1].get() != particleBodies[p.a] || bodies[p.id2].get() != particleBodies[p.b]) continue;
+		if (bodies[p.id1].get() != localBodies[p.a] || bodies[p.id2].get() != localBodies[p.b]) continue;
 		add(p.id1, p.id2, pairRecords[k].v);
 	}
 	for (const auto& q : parked)
@@ -169,10 +173,21 @@ void SphereContactLoop::takeBackMirrors()
 	for (const long long kk : mirrored) {
 		const Body::id_t id1 = Body::id_t(kk >> 32), id2 = Body::id_t(kk & 0xffffffff);
 		// O.interactions.erase resets the interaction (no geometry, no physics: the collider would delete it); clear() removes it
-		const shared_ptr<Interaction>& I = scene->interactions->find(id1, id2);
-		if (I && I->isReal()) continue;
-		const auto it = pairIndex.find(kk);
+		const shared_ptr<Interaction>& I  = scene->interactions->find(id1, id2);
+		const auto                     it = pairIndex.find(kk);
 		if (it == pairIndex.end()) continue;
+		if (I && I->isReal()) {
+			// a Coulomb coefficient set on the read contact is the contact's from now on, as on the generic path
+			// (the density-dependent die-wall friction sets it on the live wall contacts)
+			const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
+			Record&     r    = pairRecords[it->second];
+			if (phys && pairList[it->second].valid && r.materials >= 0 && phys->tangensOfFrictionAngle != materialConstants[r.materials].k.mu) {
+				epa::PairConstants<Real> c = materialConstants[r.materials].k;
+				c.mu                       = phys->tangensOfFrictionAngle;
+				r.materials                = materialIndex(c);
+			}
+			continue;
+		}
 		Pair& p = pairList[it->second];
 		if (!p.active) continue;
 		// the generic path: the interaction is gone, the law keeps the history; the next contact resumes it

@@ -22,7 +22,8 @@ void SphereContactLoop::importGenericContacts()
 		const auto* phys = dynamic_cast<const ElastoPlasticAdhesivePhys*>(I->phys.get());
 		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
 		if (!I->isReal() || !phys || !geom || !phys->started) continue;
-		const Body::id_t id1 = std::min(I->getId1(), I->getId2()), id2 = std::max(I->getId1(), I->getId2());
+		const long long  kk  = pairKey(I->getId1(), I->getId2()); // (smaller, larger) or (tool, particle)
+		const Body::id_t id1 = Body::id_t(kk >> 32), id2 = Body::id_t(kk & 0xffffffff);
 		const bool       same = I->getId1() == id1; // else the vectors on "body 2" point the other way
 		Parked           q;
 		q.v                       = phys->variables();
@@ -35,7 +36,7 @@ void SphereContactLoop::importGenericContacts()
 		q.bulkStiffness           = phys->bulkStiffness;
 		q.body1                   = Body::byId(id1, scene);
 		q.body2                   = Body::byId(id2, scene);
-		parked[key(id1, id2)]     = q;
+		parked[kk]                = q;
 	}
 	// erased one by one (each moves the container's last interaction into its slot), as since session 12:
 	// removeParticlePairs' order would be as good, but would change the last bits of every run taken over
@@ -46,12 +47,14 @@ void SphereContactLoop::importGenericContacts()
 	// the separated histories of particle pairs kept by the generic law
 	for (const auto& p : law->separatedContacts()) {
 		if (p->id1 < 0 || p->id2 < 0 || p->id1 >= (int)localOf.size() || p->id2 >= (int)localOf.size()) continue;
-		if (localOf[p->id1] < 0 || localOf[p->id2] < 0 || parked.count(key(p->id1, p->id2))) continue;
+		if (!particlePair(p->id1, p->id2)) continue;
+		const long long kk = pairKey(p->id1, p->id2);
+		if (parked.count(kk)) continue;
 		Parked q;
-		q.v                     = epa::keptHistory(p->variables());
-		q.body1                 = Body::byId(p->id1, scene);
-		q.body2                 = Body::byId(p->id2, scene);
-		parked[key(p->id1, p->id2)] = q;
+		q.v         = epa::keptHistory(p->variables());
+		q.body1     = Body::byId(Body::id_t(kk >> 32), scene);
+		q.body2     = Body::byId(Body::id_t(kk & 0xffffffff), scene);
+		parked[kk]  = q;
 	}
 }
 
@@ -89,12 +92,13 @@ void SphereContactLoop::parkAll()
 		q.active       = p.active;
 		q.bulkForce     = pairRecords[k].bulkForce;
 		q.bulkStiffness = pairRecords[k].bulkStiffness;
-		q.body1        = particleRefs[p.a];
-		q.body2        = particleRefs[p.b];
+		q.body1        = localRefs[p.a];
+		q.body2        = localRefs[p.b];
 		parked[key(p.id1, p.id2)] = q;
 	}
 	pairList.clear();
 	pairRecords.clear();
+	firstToolPair = 0;
 	posAtBuild.clear();
 	pairIndexValid = false;
 }
@@ -117,8 +121,8 @@ void SphereContactLoop::rebuild()
 	newRecords.reserve(found.size());
 	std::vector<char>   kept(pairList.size(), 0);
 	std::vector<size_t> needConstants;
-	for (const auto& ab : found) {
-		Pair p { particleIds[ab.first], particleIds[ab.second], ab.first, ab.second, false, false, true, 0 };
+	// a listed pair keeps its state; a pair new to the list resumes what was parked for it
+	const auto carry = [&](Pair p) {
 		const long long kk = key(p.id1, p.id2);
 		const auto      o  = old.find(kk);
 		if (o != old.end()) {
@@ -130,7 +134,7 @@ void SphereContactLoop::rebuild()
 			newPairs.push_back(p);
 			newRecords.push_back(pairRecords[o->second]);
 			kept[o->second] = 1;
-			continue;
+			return;
 		}
 		Record     r;
 		const auto pk = parked.find(kk);
@@ -149,18 +153,26 @@ void SphereContactLoop::rebuild()
 		newPairs.push_back(p);
 		newRecords.push_back(r);
 		if (p.active) needConstants.push_back(newPairs.size() - 1);
-	}
+	};
+	for (const auto& ab : found)
+		carry(Pair { localIds[ab.first], localIds[ab.second], ab.first, ab.second, false, false, true, 0 });
+	const size_t        sphereCount = newPairs.size();
+	std::vector<Pair>   toolPairs;
+	buildToolPairs(toolPairs);
+	for (const auto& p : toolPairs)
+		carry(p);
 	// pairs that left the list keep their history, bound to their bodies
 	for (size_t k = 0; k < pairList.size(); ++k) {
 		if (kept[k] || !pairList[k].hasHistory) continue;
 		Parked q;
 		q.v     = pairRecords[k].v;
-		q.body1 = particleRefs[pairList[k].a];
-		q.body2 = particleRefs[pairList[k].b];
+		q.body1 = localRefs[pairList[k].a];
+		q.body2 = localRefs[pairList[k].b];
 		parked[key(pairList[k].id1, pairList[k].id2)] = q;
 	}
 	pairList.swap(newPairs);
 	pairRecords.swap(newRecords);
+	firstToolPair  = sphereCount;
 	pairIndexValid = false;
 	// constants of the contacts carried in (the others get theirs when they start)
 	for (size_t k : needConstants)
@@ -170,6 +182,8 @@ void SphereContactLoop::rebuild()
 		if (it->second.active || !isCurrent(it->second)) it = parked.erase(it);
 		else ++it;
 	posAtBuild = pos;
+	for (auto& t : tools)
+		t.se3AtBuild = t.se3;
 	pairCount  = int(pairList.size());
 	++rebuilds;
 }
@@ -189,12 +203,14 @@ void SphereContactLoop::setConstants(size_t k)
 	const epa::PairConstants<Real>& c = phys->constants();
 	Record&                         r = pairRecords[k];
 	r.R0                              = c.R0;
+	r.materials                       = materialIndex(c);
+}
+
+int SphereContactLoop::materialIndex(const epa::PairConstants<Real>& c)
+{
 	for (size_t i = 0; i < materialConstants.size(); ++i) {
 		const auto& m = materialConstants[i].k;
-		if (m.Estar == c.Estar && m.Gstar == c.Gstar && m.sigmaY == c.sigmaY && m.c2 == c.c2 && m.w == c.w && m.mu == c.mu) {
-			r.materials = int(i);
-			return;
-		}
+		if (m.Estar == c.Estar && m.Gstar == c.Gstar && m.sigmaY == c.sigmaY && m.c2 == c.c2 && m.w == c.w && m.mu == c.mu) return int(i);
 	}
 	// epa::derive's factors, as it writes them
 	MaterialPair m;
@@ -203,7 +219,7 @@ void SphereContactLoop::setConstants(size_t k)
 	m.plasticFactor = Real(6) * epa::pi<Real>() * c.c2 * c.sigmaY;
 	m.yieldFactor   = Real(9) * epa::pi<Real>() * c.c2 * c.sigmaY / (Real(2) * c.Estar);
 	materialConstants.push_back(m);
-	r.materials = int(materialConstants.size() - 1);
+	return int(materialConstants.size() - 1);
 }
 
 } // namespace yade

@@ -55,10 +55,19 @@ void SphereContactLoop::preSave(SphereContactLoop&)
 	savedRecords.clear();
 	savedSeparated.clear();
 	savedBuild.clear();
+	savedToolBuild.clear();
 	if (!ready) return;
 	savedBuild.push_back(skinUsed);
-	for (size_t i = 0; i < posAtBuild.size() && i < particleIds.size(); ++i) {
-		savedBuild.push_back(Real(particleIds[i]));
+	for (size_t t = 0; t < tools.size(); ++t) {
+		const Se3r& b = tools[t].se3AtBuild;
+		savedToolBuild.push_back(Real(localIds[nParticles + t]));
+		for (int d = 0; d < 3; ++d)
+			savedToolBuild.push_back(b.position[d]);
+		for (Real q : { b.orientation.w(), b.orientation.x(), b.orientation.y(), b.orientation.z() })
+			savedToolBuild.push_back(q);
+	}
+	for (size_t i = 0; i < posAtBuild.size() && i < localIds.size(); ++i) {
+		savedBuild.push_back(Real(localIds[i]));
 		for (int d = 0; d < 3; ++d)
 			savedBuild.push_back(posAtBuild[i][d]);
 	}
@@ -86,6 +95,10 @@ void SphereContactLoop::postLoad(SphereContactLoop&)
 {
 	restorePending = !savedBuild.empty();
 	ready          = false;
+	// the tools it held are out of the collider in the loaded scene: they are its own again
+	heldTools.clear();
+	for (size_t j = 0; j + 7 < savedToolBuild.size(); j += 8)
+		heldTools.push_back(Body::id_t(savedToolBuild[j]));
 }
 
 void SphereContactLoop::restoreSaved()
@@ -96,7 +109,7 @@ void SphereContactLoop::restoreSaved()
 		throw std::runtime_error("SphereContactLoop: the saved contact state is inconsistent (a damaged file?)");
 	auto localIndex = [&](long id) { return (id >= 0 && id < (long)localOf.size()) ? localOf[id] : -1; };
 	skinUsed        = savedBuild[0];
-	posAtBuild.assign(particleIds.size(), Vector3r::Zero());
+	posAtBuild.assign(nParticles, Vector3r::Zero());
 	size_t seen = 0;
 	for (size_t j = 1; j + 3 < savedBuild.size(); j += 4) {
 		const int i = localIndex(long(savedBuild[j]));
@@ -104,7 +117,17 @@ void SphereContactLoop::restoreSaved()
 		posAtBuild[i] = Vector3r(savedBuild[j + 1], savedBuild[j + 2], savedBuild[j + 3]);
 		++seen;
 	}
-	if (seen != particleIds.size()) posAtBuild.clear(); // the particles changed: rebuild at once
+	if (seen != nParticles) posAtBuild.clear(); // the particles changed: rebuild at once
+	size_t toolsSeen = 0;
+	for (size_t j = 0; j + 7 < savedToolBuild.size(); j += 8) {
+		const int i = localIndex(long(savedToolBuild[j]));
+		if (i < 0 || !isTool(i)) continue;
+		Se3r& b     = tools[size_t(i) - nParticles].se3AtBuild;
+		b.position  = Vector3r(savedToolBuild[j + 1], savedToolBuild[j + 2], savedToolBuild[j + 3]);
+		b.orientation = Quaternionr(savedToolBuild[j + 4], savedToolBuild[j + 5], savedToolBuild[j + 6], savedToolBuild[j + 7]);
+		++toolsSeen;
+	}
+	if (toolsSeen != tools.size()) posAtBuild.clear(); // the tools changed: rebuild at once
 	pairList.clear();
 	pairRecords.clear();
 	pairIndexValid = false;
@@ -135,7 +158,11 @@ void SphereContactLoop::restoreSaved()
 		p.body2 = Body::byId(savedSeparated[j + 1], scene);
 		parked[key(savedSeparated[j], savedSeparated[j + 1])] = p;
 	}
+	firstToolPair = 0;
+	while (firstToolPair < pairList.size() && !isTool(pairList[firstToolPair].a))
+		++firstToolPair;
 	pairCount = int(pairList.size());
+	savedToolBuild.clear();
 	savedPairs.clear();
 	savedRecords.clear();
 	savedSeparated.clear();

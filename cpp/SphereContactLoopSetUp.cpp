@@ -81,9 +81,9 @@ void SphereContactLoop::setUp()
 			}
 	}
 	if (ready) parkAll(); // the particle set changed: keep every pair's state, bound to its bodies
-	particleIds.clear();
-	particleBodies.clear();
-	particleRefs.clear();
+	localIds.clear();
+	localBodies.clear();
+	localRefs.clear();
 	radius.clear();
 	localOf.assign(scene->bodies->size(), -1);
 	std::unordered_map<int, std::pair<int, int>> masks; // groupMask -> (bodies, spheres) of the bodies that are not particles
@@ -91,10 +91,10 @@ void SphereContactLoop::setUp()
 		if (!b) continue;
 		const auto* m = particleMaterial(*b);
 		if (m && b->groupMask == mask && mask != 0) {
-			localOf[b->id] = int(particleIds.size());
-			particleIds.push_back(b->id);
-			particleBodies.push_back(b.get());
-			particleRefs.push_back(b);
+			localOf[b->id] = int(localIds.size());
+			localIds.push_back(b->id);
+			localBodies.push_back(b.get());
+			localRefs.push_back(b);
 			radius.push_back(static_cast<const Sphere*>(b->shape.get())->radius);
 		} else if (mask != 0 && (b->groupMask & mask)) {
 			// The collider skips every pair of bodies with equal masks that share a bit with the particle mask
@@ -128,11 +128,13 @@ void SphereContactLoop::setUp()
 	}
 	collider->avoidSelfInteractionMask = mask;
 	maskUsed                           = mask;
-	particleCount                      = int(particleIds.size());
+	nParticles                         = localIds.size();
+	particleCount                      = int(nParticles);
 	bodiesSeen                         = scene->bodies->size();
-	pos.resize(particleIds.size());
-	vel.resize(particleIds.size());
-	angVel.resize(particleIds.size());
+	pos.resize(nParticles);
+	vel.resize(nParticles);
+	angVel.resize(nParticles);
+	setUpTools(mask); // the tools follow the particles in localIds
 	// a scene saved by this engine: its saved state is restoreSaved's, and the particle pairs in the
 	// container are the contacts read before the save (SphereContactLoopMirror.cpp): they only leave it
 	if (restorePending) removeParticlePairs();

@@ -165,10 +165,22 @@ def test_no_particle_pair_is_left_in_the_interaction_container():
     # the container itself (O.interactions would put the loop's contacts in: tests/test_interactions_sync.py)
     pairs = [(i.id1, i.id2) for i in interactions_view.unsynced_interactions() if i.id1 in ids and i.id2 in ids]
     assert pairs == []
+    # nor a contact of a particle with a wall: the loop holds those too (the walls out of the collider)
+    walls = {b.id for b in O.bodies if b.shape.__class__.__name__ == "Wall"}
+    assert not [(i.id1, i.id2) for i in interactions_view.unsynced_interactions() if {i.id1, i.id2} & walls]
+    assert all(not O.bodies[w].bounded for w in walls)
     c = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").contacts()
-    assert len(c["id1"]) > 0 and all(a < b for a, b in zip(c["id1"], c["id2"]))
+    both = [k for k, (a, b) in enumerate(zip(c["id1"], c["id2"])) if a in ids and b in ids]
+    assert len(both) > 0 and all(c["id1"][k] < c["id2"][k] for k in both)
+    # a wall's contacts: the wall first (YADE's order), the normal along its axis, towards the particle
+    with_wall = [k for k, a in enumerate(c["id1"]) if a in walls]
+    assert len(with_wall) > 0 and all(c["id2"][k] in ids for k in with_wall)
+    for k in with_wall:
+        w = O.bodies[c["id1"][k]]
+        side = np.sign(O.bodies[c["id2"][k]].state.pos[w.shape.axis] - w.state.pos[w.shape.axis])
+        assert_allclose(c["normal"][k][w.shape.axis], side, rtol=0, atol=1e-15)
     # Newton's third law and the normal along the centre line, contact by contact
-    for a, b, n, fn in zip(c["id1"], c["id2"], c["normal"], c["normalForce"]):
+    for a, b, n, fn in zip(*([c[key][k] for k in both] for key in ("id1", "id2", "normal", "normalForce"))):
         d = O.bodies[b].state.pos - O.bodies[a].state.pos
         assert abs(abs(np.dot(np.array(n), np.array(d)) / np.linalg.norm(d)) - 1) < 1e-3  # positions moved by one step since
         assert abs(np.cross(np.array(fn), np.array(n))).max() <= 1e-9 * max(1e-30, np.linalg.norm(fn))
@@ -285,9 +297,11 @@ def test_paper_d_hex_assembly_follows_the_generic_path():
     own, deformation_own = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "own", 10000, **kw)
     for g, o in zip(generic, own):
         assert_same_trajectory(g, o, rtol=1e-9, keys=("pos", "vel"))
-        # a net force is a sum of six nearly cancelling ones: in the 2-thread process, whose generic path does
-        # not repeat its own sums, it moves by ~1e-9 of the scale (measured 1.06e-9): the late band there
-        assert_same_trajectory(g, o, rtol=LATE_FLOOR if TWO_THREADS else 1e-9, keys=("force",))
+        # a net force is a sum of six nearly cancelling ones, and the particles' sums differ in order (their
+        # contacts with the walls and the hammer are the loop's too since session 18): measured 2.5e-19 of the
+        # scale after 10 steps, growing to 2.0e-11 at 3000 and 2.4e-9 at 10 000 while the positions agree to
+        # 1.2e-15; in the 2-thread process, whose generic path does not repeat its own sums, the late band
+        assert_same_trajectory(g, o, rtol=LATE_FLOOR if TWO_THREADS else 1e-8, keys=("force",))
         np.testing.assert_array_equal(o["ang"], g["ang"])  # rotations blocked: zero on both
     assert deformation_generic.max() > 0
     assert_allclose(deformation_own, deformation_generic, rtol=0, atol=1e-9 * deformation_generic.max())

@@ -189,9 +189,10 @@ def test_contact_stats_and_stress_traces_count_the_contacts_of_our_loop():
     c = _own_contacts()
     assert len(c["id1"]) > 20
     rad = dict(zip(ids, radii))
-    expect_ov = max(list(c["overlap"] / np.minimum([rad[a] for a in c["id1"]], [rad[b] for b in c["id2"]]))
+    # its contacts with the punches and walls too (a tool first: not a particle, an infinite radius here)
+    expect_ov = max(list(c["overlap"] / np.minimum([rad.get(a, np.inf) for a in c["id1"]], [rad[b] for b in c["id2"]]))
                     + [I.geom.penetrationDepth / min(rad.get(I.id1, np.inf), rad.get(I.id2, np.inf)) for I in O.interactions if I.isReal])
-    n_pp = sum(1 for ov in c["overlap"] if ov > 0)
+    n_pp = sum(1 for a, ov in zip(c["id1"], c["overlap"]) if ov > 0 and a in rad)
     assert n_pp == sum(1 for I in O.interactions if I.isReal and I.id1 in rad and I.id2 in rad and I.geom.penetrationDepth > 0)
     max_ov, n = StateArrays.contactStats(ids, radii.tolist())
     assert n == n_pp

@@ -163,7 +163,8 @@ def separated_history(omega=None):
 def replace_engines(new_engines, omega=None):
     """Set ``O.engines = new_engines`` keeping the contact history: the new engines' Law2 adopts the
     histories (separated contacts included) kept by the current one, and a SphereContactLoop's contacts and
-    kept histories are handed over too (to a new loop or to the generic path). A bare ``O.engines = ...``
+    kept histories are handed over too (to a new loop or to the generic path), and the tools it held
+    (facets, boxes, walls out of the collider) go back to the collider. A bare ``O.engines = ...``
     with a new Law2 starts without the separated contacts' histories (the law warns). New engines
     without our Law2 (another contact law) take no history."""
     from yade.wrapper import SphereContactLoop
@@ -179,6 +180,8 @@ def replace_engines(new_engines, omega=None):
     loop_separated = [h for e in loops for h in e.separatedHistory()]
     if loops:
         SphereContactLoop.syncInteractions()
+        for e in loops:  # its tools back to the collider, their contacts in the container with the rest
+            e.releaseTools()
     omega.engines = list(new_engines)
     if old is not None:
         try:

@@ -1,0 +1,308 @@
+/*************************************************************************
+*  yade_ext — SphereContactLoop: the particles' contacts with tools      *
+*  (facets, boxes, axis-aligned walls), issue 22: "scenes made only of   *
+*  spheres, facets, walls and boxes"                                     *
+*************************************************************************/
+#include "SphereContactLoop.hpp"
+#include "ElastoPlasticAdhesive.hpp"
+#include "ToolContactGeometry.hpp"
+#include <core/InteractionLoop.hpp>
+#include <core/Scene.hpp>
+#include <pkg/common/Collider.hpp>
+#include <pkg/common/Sphere.hpp>
+#include <pkg/dem/Ig2_Box_Sphere_ScGeom.hpp>
+#include <pkg/dem/Ig2_Facet_Sphere_ScGeom.hpp>
+#include <algorithm>
+#include <sstream>
+
+namespace yade {
+
+/* A tool is a facet, box or axis-aligned wall of ElastoPlasticAdhesiveMat whose contacts are all with
+   particles: no other sphere (a clump member, a hammer's curved face...) shares a bit of its groupMask,
+   and the InteractionLoop has the Ig2 functor of its shape at its defaults. Such a tool leaves the
+   collider (Body.bounded false, no Bound) while this engine holds it: the collider's potential pairs
+   of a tall facet or a punch's Box with every particle near it were most of the generic path's cost
+   in the 3D die (docs/performance.rst). Its contacts are pairs of the pair list after the particle
+   pairs, (tool, particle) in YADE's order (the Ig2 functors make the tool body 1), stepped with the
+   Ig2's geometry (cpp/ToolContactGeometry.hpp) and the same law step as the particle pairs. */
+
+namespace {
+
+	//! The particles on a grid of cells, for the tools' candidates.
+	struct ParticleGrid {
+		Vector3r          lo { Vector3r::Zero() };
+		Real              cell = 1;
+		long              dims[3] { 1, 1, 1 };
+		std::vector<long> start;
+		std::vector<int>  members;
+
+		void build(const std::vector<Vector3r>& pos, Real cellSize)
+		{
+			const size_t n = pos.size();
+			cell           = cellSize;
+			Vector3r hi    = pos.empty() ? Vector3r::Zero() : pos[0];
+			lo             = hi;
+			for (const auto& x : pos) {
+				lo = lo.cwiseMin(x);
+				hi = hi.cwiseMax(x);
+			}
+			for (;;) { // at most a few cells per particle
+				long total = 1;
+				for (int d = 0; d < 3; ++d) {
+					dims[d] = long((hi[d] - lo[d]) / cell) + 1;
+					total *= dims[d];
+				}
+				if (total <= 8L * long(n) + 64) break;
+				cell *= 1.5;
+			}
+			start.assign(size_t(dims[0] * dims[1] * dims[2] + 1), 0);
+			std::vector<long> of(n);
+			for (size_t i = 0; i < n; ++i) {
+				of[i] = (cellOf(pos[i][2], 2) * dims[1] + cellOf(pos[i][1], 1)) * dims[0] + cellOf(pos[i][0], 0);
+				++start[size_t(of[i] + 1)];
+			}
+			for (size_t c = 0; c + 1 < start.size(); ++c)
+				start[c + 1] += start[c];
+			members.resize(n);
+			std::vector<long> fill(start.begin(), start.end() - 1);
+			for (size_t i = 0; i < n; ++i)
+				members[size_t(fill[size_t(of[i])]++)] = int(i);
+		}
+		long cellOf(Real x, int d) const { return std::max(0L, std::min(dims[d] - 1, long(std::floor((x - lo[d]) / cell)))); }
+		//! f(particle) for the particles in the cells that overlap the box [a, b] (ascending particle index)
+		template <class F> void forEachNear(const Vector3r& a, const Vector3r& b, F&& f) const
+		{
+			std::vector<int> found;
+			for (long z = cellOf(a[2], 2); z <= cellOf(b[2], 2); ++z)
+				for (long y = cellOf(a[1], 1); y <= cellOf(b[1], 1); ++y)
+					for (long x = cellOf(a[0], 0); x <= cellOf(b[0], 0); ++x) {
+						const long c = (z * dims[1] + y) * dims[0] + x;
+						for (long m = start[size_t(c)]; m < start[size_t(c + 1)]; ++m)
+							found.push_back(members[size_t(m)]);
+					}
+			std::sort(found.begin(), found.end());
+			for (int i : found)
+				f(i);
+		}
+	};
+
+	//! The points that bound a tool's extent in its own frame (a facet's vertices, a box's corners; a wall has none).
+	std::vector<Vector3r> toolPoints(const Shape& shape)
+	{
+		if (const auto* f = dynamic_cast<const Facet*>(&shape)) return f->vertices;
+		std::vector<Vector3r> out;
+		if (const auto* b = dynamic_cast<const Box*>(&shape))
+			for (int i = 0; i < 8; ++i)
+				out.emplace_back((i & 1) ? b->extents[0] : -b->extents[0], (i & 2) ? b->extents[1] : -b->extents[1], (i & 4) ? b->extents[2] : -b->extents[2]);
+		return out;
+	}
+
+	const InteractionLoop* interactionLoopOf(const Scene& scene)
+	{
+		for (const auto& e : scene.engines)
+			if (const auto* l = dynamic_cast<const InteractionLoop*>(e.get())) return l;
+		return nullptr;
+	}
+
+} // namespace
+
+void SphereContactLoop::setUpTools(int mask)
+{
+	tools.clear();
+	toolsGenericBecause.clear();
+	// the held tools of a loaded scene are out of the collider already
+	std::unordered_set<Body::id_t> held(heldTools.begin(), heldTools.end());
+	heldTools.clear();
+	bool giveBack = !takeTools || toolsReleased;
+	// the Ig2 functors of the generic path, at their defaults
+	bool facets = false, boxes = false, walls = false;
+	if (const InteractionLoop* loop = interactionLoopOf(*scene)) {
+		for (const auto& f : loop->geomDispatcher->functors) {
+			const std::string name = f->getClassName();
+			if (name == "Ig2_Facet_Sphere_ScGeom") {
+				const auto* g = static_cast<const Ig2_Facet_Sphere_ScGeom*>(f.get());
+				facets        = g->shrinkFactor == 0 && !g->hertzian;
+			} else if (name == "Ig2_Box_Sphere_ScGeom") {
+				const auto* g      = static_cast<const Ig2_Box_Sphere_ScGeom*>(f.get());
+				boxes              = !g->hertzian;
+				boxDetectionFactor = g->interactionDetectionFactor;
+			} else if (name == "Ig2_Wall_Sphere_ScGeom")
+				walls = !static_cast<const Ig2_Wall_Sphere_ScGeom*>(f.get())->hertzian;
+		}
+	}
+	// the bulk response reads a particle's contacts with tools from the interaction container
+	for (size_t i = 0; i < nParticles; ++i)
+		if (static_cast<const ElastoPlasticAdhesiveMat*>(localBodies[i]->material.get())->highDensity != "none") {
+			toolsGenericBecause = "a particle has highDensity='" + static_cast<const ElastoPlasticAdhesiveMat*>(localBodies[i]->material.get())->highDensity
+			        + "' (BulkResponse reads its contacts with tools from the interaction container)";
+			giveBack = true;
+			break;
+		}
+	// the groupMask bits of every other body a tool could touch: spheres (and any other shape) that are not particles
+	int others = 0;
+	for (const auto& b : *scene->bodies) {
+		if (!b || b->isClump() || (b->id < (Body::id_t)localOf.size() && localOf[b->id] >= 0)) continue;
+		const Shape* s = b->shape.get();
+		if (dynamic_cast<const Facet*>(s) || dynamic_cast<const Box*>(s) || dynamic_cast<const Wall*>(s) || (s && s->getClassName() == "FlatAnnulus"))
+			continue;
+		others |= b->groupMask;
+	}
+	bool changed = false;
+	for (const auto& b : *scene->bodies) {
+		if (!b || !b->shape || b->isClump() || b->isClumpMember() || !(b->groupMask & mask)) continue;
+		if (b->id < (Body::id_t)localOf.size() && localOf[b->id] >= 0) continue; // a particle
+		Tool t;
+		if (dynamic_cast<const Facet*>(b->shape.get()) && facets) {
+			t.kind            = Tool::FacetTool;
+			t.refRadiusFactor = 2; // Ig2_Facet_Sphere_ScGeom's radius1
+		} else if (dynamic_cast<const Box*>(b->shape.get()) && boxes) t.kind = Tool::BoxTool;
+		else if (dynamic_cast<const Wall*>(b->shape.get()) && walls) t.kind = Tool::WallTool;
+		else continue;
+		if (!dynamic_cast<const ElastoPlasticAdhesiveMat*>(b->material.get())) continue;
+		const bool ours = held.count(b->id) > 0;
+		if (!b->isBounded() && !ours) continue; // a body the user keeps out of the collider: no contacts
+		if (b->groupMask & others) {
+			std::ostringstream o;
+			o << "tool " << b->id << " (" << b->shape->getClassName() << ") shares a bit of its groupMask " << b->groupMask
+			  << " with a body that is not a particle";
+			if (toolsGenericBecause.empty()) toolsGenericBecause = o.str();
+			giveBack = giveBack || ours;
+			if (ours) { // held before: back to the collider
+				b->setBounded(true);
+				changed = true;
+			}
+			continue;
+		}
+		if (giveBack) {
+			if (ours) {
+				b->setBounded(true);
+				changed = true;
+			}
+			continue;
+		}
+		t.shape = b->shape.get();
+		t.se3   = t.se3AtBuild = b->state->se3;
+		localOf[b->id]         = int(localIds.size());
+		localIds.push_back(b->id);
+		localBodies.push_back(b.get());
+		localRefs.push_back(b);
+		tools.push_back(t);
+		heldTools.push_back(b->id);
+		if (b->isBounded()) {
+			b->setBounded(false);
+			b->bound.reset();
+			changed = true;
+		}
+	}
+	for (Body::id_t id : held)
+		if (id < (Body::id_t)localOf.size() && localOf[id] < 0 && Body::byId(id, scene))
+			LOG_WARN("SphereContactLoop: tool " << id << " is no longer held (" << toolsGenericBecause
+			                                     << "): its contacts continue on the generic path from their next contact");
+	if (changed && collider) collider->invalidatePersistentData(); // a full sort at the collider's next step
+	toolCount = int(tools.size());
+}
+
+void SphereContactLoop::releaseTools()
+{
+	if (!ready) return;
+	mirrorAll(); // their contacts (and the particles') into the container, for the engines that come next
+	for (Body::id_t id : heldTools)
+		if (const auto& b = Body::byId(id, scene)) b->setBounded(true);
+	if (collider && !heldTools.empty()) collider->invalidatePersistentData();
+	heldTools.clear();
+	toolsReleased = true;
+}
+
+bool SphereContactLoop::gatherTools()
+{
+	const auto& bodies = *scene->bodies;
+	for (size_t t = 0; t < tools.size(); ++t) {
+		const size_t            i = nParticles + t;
+		const shared_ptr<Body>& b = bodies[localIds[i]];
+		if (!b || b.get() != localBodies[i] || b->shape.get() != tools[t].shape) return false;
+		const State& s = *b->state;
+		tools[t].se3   = s.se3;
+		tools[t].vel   = s.vel;
+		tools[t].angVel = s.angVel;
+	}
+	return true;
+}
+
+// A tool's point moved more than skin/2 since the build (a particle that moved less is still listed
+// if it can touch the tool): a wall by its offset along its axis, the others by their vertices or corners.
+bool SphereContactLoop::toolsMoved() const
+{
+	const Real limit2 = 0.25 * skinUsed * skinUsed;
+	for (const auto& t : tools) {
+		if (t.kind == Tool::WallTool) {
+			const int ax = static_cast<const Wall*>(t.shape)->axis;
+			if (std::pow(t.se3.position[ax] - t.se3AtBuild.position[ax], 2) > limit2) return true;
+			continue;
+		}
+		for (const auto& v : toolPoints(*t.shape))
+			if (((t.se3.position + t.se3.orientation * v) - (t.se3AtBuild.position + t.se3AtBuild.orientation * v)).squaredNorm() > limit2) return true;
+	}
+	return false;
+}
+
+// Every (tool, particle) whose surfaces are closer than skin, by the tool's own geometry: tools in
+// local order, particles ascending.
+void SphereContactLoop::buildToolPairs(std::vector<Pair>& out) const
+{
+	if (tools.empty() || nParticles == 0) return;
+	Real rmax = 0;
+	for (Real r : radius)
+		rmax = std::max(rmax, r);
+	ParticleGrid grid;
+	grid.build(pos, 2 * rmax + skinUsed);
+	const Real reach = rmax + skinUsed;
+	for (size_t t = 0; t < tools.size(); ++t) {
+		const Tool& tool = tools[t];
+		Vector3r    a, b;
+		if (tool.kind == Tool::WallTool) { // an infinite plane: the slab within reach of it
+			const int ax = static_cast<const Wall*>(tool.shape)->axis;
+			a            = grid.lo;
+			b            = grid.lo + Vector3r(grid.dims[0], grid.dims[1], grid.dims[2]) * grid.cell;
+			a[ax]        = tool.se3.position[ax] - reach;
+			b[ax]        = tool.se3.position[ax] + reach;
+		} else {
+			a = b = tool.se3.position;
+			for (const auto& v : toolPoints(*tool.shape)) {
+				const Vector3r x = tool.se3.position + tool.se3.orientation * v;
+				a                = a.cwiseMin(x);
+				b                = b.cwiseMax(x);
+			}
+			a -= Vector3r::Constant(reach);
+			b += Vector3r::Constant(reach);
+		}
+		const int toolLocal = int(nParticles + t);
+		grid.forEachNear(a, b, [&](int i) {
+			tool::Contact g;
+			switch (tool.kind) {
+				case Tool::FacetTool: g = tool::facetSphere(*static_cast<const Facet*>(tool.shape), tool.se3, pos[i], radius[i], true); break;
+				case Tool::BoxTool: g = tool::boxSphere(*static_cast<const Box*>(tool.shape), tool.se3, pos[i], radius[i], boxDetectionFactor, true); break;
+				case Tool::WallTool: g = tool::wallSphere(*static_cast<const Wall*>(tool.shape), tool.se3.position, pos[i], radius[i], true); break;
+			}
+			if (!(g.depth > -skinUsed)) return;
+			out.push_back({ localIds[toolLocal], localIds[i], toolLocal, i, false, false, true, 0 });
+		});
+	}
+}
+
+// The Ig2 functor's geometry of a tool's contact, then the same law step as a particle pair's.
+void SphereContactLoop::stepToolPair(size_t k, ThreadSums& s)
+{
+	const Pair& p    = pairList[k];
+	const Tool& tool = tools[size_t(p.a) - nParticles];
+	const int   b    = p.b;
+	tool::Contact g;
+	switch (tool.kind) {
+		case Tool::FacetTool: g = tool::facetSphere(*static_cast<const Facet*>(tool.shape), tool.se3, pos[b], radius[b], p.active); break;
+		case Tool::BoxTool: g = tool::boxSphere(*static_cast<const Box*>(tool.shape), tool.se3, pos[b], radius[b], boxDetectionFactor, p.active); break;
+		case Tool::WallTool: g = tool::wallSphere(*static_cast<const Wall*>(tool.shape), tool.se3.position, pos[b], radius[b], p.active); break;
+	}
+	if (!g.touches) return; // not in contact (an existing contact always has its geometry)
+	lawStep(k, !p.active, g.depth, g.normal, g.contactPoint, PairMotion { &tool.se3.position, &tool.vel, &tool.angVel, &pos[b], &vel[b], &angVel[b] }, s);
+}
+
+} // namespace yade
