@@ -72,9 +72,8 @@ def load(loop, moving, meta):
 
 
 def contacts(loop):
-    if loop == "own":
-        return next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").contactCount + sum(
-            1 for i in O.interactions if i.isReal)
+    # O.interactions lists the loop's contacts too (yade_ext/interactions_view.py); until session 18 this added
+    # its contactCount to them, counting them twice
     return sum(1 for i in O.interactions if i.isReal)
 
 

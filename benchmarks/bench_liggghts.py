@@ -22,7 +22,7 @@ from pathlib import Path
 
 
 from yade import O
-from yade_ext import engines, params, runner
+from yade_ext import engines, interactions_view, params, runner
 from yade_ext.peers import liggghts
 from yade_ext.scenarios import die3d
 
@@ -42,8 +42,9 @@ def run_yade(functors=None, contact_loop="generic"):
     t0 = time.perf_counter()
     runner.run_steps(b.steps)
     own = [e for e in O.engines if e.__class__.__name__ == "SphereContactLoop"]
-    contacts = sum(1 for i in O.interactions if i.isReal) + (own[0].contactCount if own else 0)
-    return (time.perf_counter() - t0) / b.steps, contacts, len(O.interactions) + (own[0].pairCount if own else 0), O.dt
+    contacts = sum(1 for i in O.interactions if i.isReal)  # the loop's too (yade_ext/interactions_view.py)
+    pairs = len(interactions_view.unsynced_interactions()) + (own[0].pairCount if own else 0)
+    return (time.perf_counter() - t0) / b.steps, contacts, pairs, O.dt
 
 
 if not liggghts.available():

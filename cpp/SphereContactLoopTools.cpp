@@ -7,6 +7,7 @@
 #include "ElastoPlasticAdhesive.hpp"
 #include "ToolContactGeometry.hpp"
 #include <core/InteractionLoop.hpp>
+#include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <pkg/common/Collider.hpp>
 #include <pkg/common/Sphere.hpp>
@@ -204,11 +205,15 @@ void SphereContactLoop::setUpTools(int mask)
 
 void SphereContactLoop::releaseTools()
 {
-	if (!ready) return;
-	mirrorAll(); // their contacts (and the particles') into the container, for the engines that come next
+	// their contacts (and the particles') into the container, for the engines that come next; a loaded scene
+	// not stepped yet has them there already (O.save put them in)
+	if (ready) mirrorAll();
+	const shared_ptr<Scene>& current = Omega::instance().getScene();
 	for (Body::id_t id : heldTools)
-		if (const auto& b = Body::byId(id, scene)) b->setBounded(true);
-	if (collider && !heldTools.empty()) collider->invalidatePersistentData();
+		if (const auto& b = Body::byId(id, current)) b->setBounded(true);
+	if (!heldTools.empty())
+		for (const auto& e : current->engines)
+			if (auto* c = dynamic_cast<Collider*>(e.get())) c->invalidatePersistentData(); // a full sort at its next step
 	heldTools.clear();
 	toolsReleased = true;
 }
