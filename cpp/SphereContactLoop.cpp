@@ -217,6 +217,9 @@ void SphereContactLoop::action()
 	step.keepSeparated       = law->keepSeparated;
 	step.slidingStopFraction = law->slidingStopFraction;
 	if (step.track) energyIds();
+	// a contact of a new pair of materials adds to materialConstants inside the threads' loop (in a critical
+	// section): without reallocation, so that the other thread's reads of it stay valid
+	materialConstants.reserve(materialConstants.size() + 64);
 	const int    nThreads = std::max(1, std::min(threadCount(), int(pairList.size() / 256) + 1));
 	const size_t nLocal   = localIds.size();
 	threadForce.resize(nThreads);
@@ -236,7 +239,7 @@ void SphereContactLoop::action()
 #else
 		const int t = 0;
 #endif
-		ThreadSums& s = sums[t];
+		ThreadSums s; // on this thread's stack: sums[t] side by side would share cache lines at every contact
 		s.F           = &threadForce[t];
 		s.T           = &threadTorque[t];
 		s.F->assign(nLocal, Vector3r::Zero());
@@ -248,6 +251,7 @@ void SphereContactLoop::action()
 			stepParticlePair(size_t(k), s);
 		for (long k = nTool * t / nThreads, k1 = nTool * (t + 1) / nThreads; k < k1; ++k)
 			stepToolPair(size_t(nSphere + k), s);
+		sums[t] = s;
 #ifdef YADE_OPENMP
 #pragma omp barrier
 #pragma omp for schedule(static)
