@@ -145,8 +145,8 @@ boost::python::list SphereContactLoop::separatedHistory()
                 ip2->go(b1->material, b2->material, I);
                 auto ph = boost::static_pointer_cast<ElastoPlasticAdhesivePhys>(I->phys);
                 ph->storeVariables(epa::keptHistory(v), Vector3r::Zero()); // what newContact resumes
-                ph->id1       = id1;
-                ph->id2       = id2;
+                ph->id1       = std::min(id1, id2); // the Law2's kept histories are by (smaller, larger) id, a tool's too
+                ph->id2       = std::max(id1, id2);
                 ph->separated = true;
                 ph->started   = true;
                 out.append(ph);

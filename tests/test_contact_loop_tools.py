@@ -25,7 +25,7 @@ def _loop():
     return next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
 
 
-def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True):
+def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True, tools_last=False):
     """Spheres thrown at every kind of tool contact: a tilted facet (its face, edges and vertices), a
     tilted, spinning Box (spheres that start with their centre inside it, and outside), and walls of
     sense -1, 0 and +1; friction, adhesion, spins. Returns the tools' ids by kind."""
@@ -36,21 +36,27 @@ def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True):
     st = materials.loading_steel(friction=friction, mu=0.2 if friction else None)
     for m in (al, st):
         O.materials.append(m)
-    tools = {}
+    tools, tool_bodies = {}, []
 
     def add_tool(b, kind):
         b.groupMask = TOOL_MASK
-        tools.setdefault(kind, []).append(O.bodies.append(b))
+        tool_bodies.append((b, kind))
+
+    def append_tools():
+        for b, kind in tool_bodies:
+            tools.setdefault(kind, []).append(O.bodies.append(b))
 
     # a facet tilted about two axes, at the origin, about 6 R across
     q = np.array([[0, 0, 0], [6 * R, 0, 0.5 * R], [2 * R, 5 * R, -0.7 * R]])
     add_tool(utils.facet([tuple(v) for v in q], material=st), "facet")
     # a Box rotated about (1, 1, 0), spinning slowly, at (20 R, 0, 0)
     box = utils.box((20 * R, 0, 0), (3 * R, 2 * R, 1.5 * R), orientation=utils.Quaternion((1, 1, 0), 0.4), material=st, fixed=True)
+    box.state.angVel = (0, 0, 200.0)
     add_tool(box, "box")
-    O.bodies[tools["box"][0]].state.angVel = (0, 0, 200.0)
     for sense, x in ((-1, -12 * R), (0, 40 * R), (1, 52 * R)):
         add_tool(utils.wall(x, axis=0, sense=sense, material=st), "wall")
+    if not tools_last:
+        append_tools()
     # spheres around each tool, touching it (0.05 of their radius) and moving slowly into it, so that
     # adhesion holds many of them; some start inside the box (its inside branch) and are thrown out
     placed = []  # (centre for a radius r, velocity)
@@ -79,6 +85,8 @@ def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True):
         b.state.angVel = tuple(rng.normal(0, 0.2 / R, 3))
         b.groupMask = PARTICLE_MASK
         O.bodies.append(b)
+    if tools_last:  # ids above the particles': a tool's contact is (tool, particle) but its history (particle, tool)
+        append_tools()
     O.engines = engines.standard_engines(contact_loop=contact_loop)
     O.dt = timestep.critical_time_step(ft=0.05)
     O.trackEnergy = True
@@ -263,3 +271,22 @@ def test_a_coulomb_coefficient_set_on_a_read_tool_contact_is_the_contacts():
     scale = np.abs(g).max()
     assert_allclose(o, g, rtol=0, atol=1e-9 * scale)
     assert np.abs(unchanged - g).max() > 1e-6 * scale
+
+
+def test_tool_contacts_that_ended_keep_their_history_as_on_the_generic_path():
+    """The zoo's contacts with the tools have all ended by step 400 (the spheres thrown off): the histories
+    kept for them (engines.separated_history(): the loop's, or the generic Law2's) are the same pairs, by
+    (smaller, larger) id as the Law2 keys them (the tools' ids above the particles' here), with the same
+    residual and largest overlaps."""
+    def kept(loop):
+        tools = set(_tool_ids(tool_zoo(loop, tools_last=True)))
+        runner.run_steps(400)
+        return {(ph.id1, ph.id2): (ph.residualOverlap, ph.maxOverlap, float(ph.yielded))
+                for ph in engines.separated_history() if {ph.id1, ph.id2} & tools}
+
+    g, o = kept("generic"), kept("own")
+    assert len(g) > 10 and all(a < b for a, b in g)
+    assert set(o) == set(g)
+    for pair, v in g.items():
+        assert_allclose(o[pair], v, rtol=0, atol=1e-9 * R, err_msg=str(pair))
+    assert max(v[1] for v in g.values()) > 0
