@@ -167,7 +167,6 @@ void SphereContactLoop::setUpTools(int mask)
 			o << "tool " << b->id << " (" << b->shape->getClassName() << ") shares a bit of its groupMask " << b->groupMask
 			  << " with a body that is not a particle";
 			if (toolsGenericBecause.empty()) toolsGenericBecause = o.str();
-			giveBack = giveBack || ours;
 			if (ours) { // held before: back to the collider
 				b->setBounded(true);
 				changed = true;

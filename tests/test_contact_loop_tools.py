@@ -226,24 +226,27 @@ def test_replace_engines_gives_the_tools_back_with_their_contacts():
 
 
 def test_a_tool_that_meets_another_sphere_stays_on_the_generic_path():
-    """A sphere that is not a particle (another groupMask) sharing a bit with the tools: the collider must
-    pair it with them, so the tools stay there (toolsGenericBecause says which), and the run is the
-    generic path's."""
+    """A sphere that is not a particle (another groupMask) sharing a bit with one of the walls: the collider
+    must pair it with that wall, so the wall stays there (toolsGenericBecause says which) while the loop
+    holds the other tools, and the run is the generic path's."""
     from yade import O, utils
 
     def build(loop):
         from yade.wrapper import FrictMat
-        tool_zoo(loop)
+        tools = tool_zoo(loop)
+        O.bodies[tools["wall"][0]].groupMask = 5  # the particles' bit and a bit of the other sphere's
         plain = O.materials.append(FrictMat(young=70e9, poisson=0.3, density=2700, frictionAngle=0.1))
         other = utils.sphere((0, 0, 80 * R), R, material=plain)
-        other.groupMask = 2  # a bit of the tools' mask 3, not the particles' mask
-        return O.bodies.append(other)
+        other.groupMask = 4
+        O.bodies.append(other)
+        return tools
 
-    build("own")
+    tools = build("own")
     runner.run_steps(300)
     loop = _loop()
-    assert loop.toolCount == 0 and "not a particle" in loop.toolsGenericBecause
-    assert all(b.bounded for b in O.bodies)
+    shared = tools["wall"][0]
+    assert loop.toolCount == 4 and f"tool {shared} " in loop.toolsGenericBecause and "not a particle" in loop.toolsGenericBecause
+    assert [b.id for b in O.bodies if not b.bounded] == sorted(t for v in tools.values() for t in v if t != shared)
     own = _particle_state()
     build("generic")
     runner.run_steps(300)
