@@ -27,6 +27,65 @@ namespace nbr {
 	}
 	inline uint64_t mortonKey(uint64_t ix, uint64_t iy, uint64_t iz) { return spreadBits(ix) | spreadBits(iy) << 1 | spreadBits(iz) << 2; }
 
+	//! Points on a grid of cells (CSR: the members of cell c are members[start[c] .. start[c + 1])), the cell
+	//! at least ``cellSize`` and grown until there are at most a few cells per point (a sparse scene).
+	//! Positions outside the points' box fall into its border cells.
+	template <class V, class R> struct CellGrid {
+		R                 lo[3] { 0, 0, 0 };
+		R                 cell = 1;
+		long              dims[3] { 1, 1, 1 };
+		std::vector<long> start;
+		std::vector<int>  members;
+
+		void build(const std::vector<V>& pos, R cellSize)
+		{
+			const long n = long(pos.size());
+			R          hi[3];
+			for (int d = 0; d < 3; ++d)
+				lo[d] = hi[d] = n ? R(pos[0][d]) : R(0);
+			for (const auto& x : pos)
+				for (int d = 0; d < 3; ++d) {
+					lo[d] = std::min(lo[d], R(x[d]));
+					hi[d] = std::max(hi[d], R(x[d]));
+				}
+			cell = cellSize;
+			for (;;) {
+				long total = 1;
+				for (int d = 0; d < 3; ++d) {
+					dims[d] = long((hi[d] - lo[d]) / cell) + 1;
+					total *= dims[d];
+				}
+				if (total <= 8L * n + 64) break;
+				cell *= R(1.5);
+			}
+			start.assign(size_t(dims[0] * dims[1] * dims[2] + 1), 0);
+			std::vector<long> of(static_cast<size_t>(n));
+			for (long i = 0; i < n; ++i) {
+				of[size_t(i)] = index(cellOf(pos[i][0], 0), cellOf(pos[i][1], 1), cellOf(pos[i][2], 2));
+				++start[size_t(of[size_t(i)] + 1)];
+			}
+			for (size_t c = 0; c + 1 < start.size(); ++c)
+				start[c + 1] += start[c];
+			members.resize(size_t(n));
+			std::vector<long> fill(start.begin(), start.end() - 1);
+			for (long i = 0; i < n; ++i)
+				members[size_t(fill[size_t(of[size_t(i)])]++)] = int(i);
+		}
+		long cellOf(R x, int d) const { return std::max(0L, std::min(dims[d] - 1, long(std::floor((x - lo[d]) / cell)))); }
+		long index(long x, long y, long z) const { return (z * dims[1] + y) * dims[0] + x; }
+		//! f(member) for the members of the cells from (x0, y0, z0) to (x1, y1, z1), cell by cell
+		template <class F> void forEachIn(const long c0[3], const long c1[3], F&& f) const
+		{
+			for (long z = c0[2]; z <= c1[2]; ++z)
+				for (long y = c0[1]; y <= c1[1]; ++y)
+					for (long x = c0[0]; x <= c1[0]; ++x) {
+						const long c = index(x, y, z);
+						for (long m = start[size_t(c)]; m < start[size_t(c + 1)]; ++m)
+							f(members[size_t(m)]);
+					}
+		}
+	};
+
 	//! Every pair (a < b) of spheres whose centres are closer than r_a + r_b + skin, found on a grid of
 	//! cells of edge 2 r_max + skin (a pair is then in the same or adjacent cells), sorted along the
 	//! Morton curve of the pairs' midpoints on a grid of edge ``orderCell`` (ties: a, then b). The
@@ -37,40 +96,12 @@ namespace nbr {
 		std::vector<std::pair<int, int>> out;
 		const int                        n = int(pos.size());
 		if (n < 2) return out;
-		R lo[3], hi[3], rmax = 0;
-		for (int d = 0; d < 3; ++d)
-			lo[d] = hi[d] = pos[0][d];
-		for (int i = 0; i < n; ++i) {
-			for (int d = 0; d < 3; ++d) {
-				lo[d] = std::min(lo[d], R(pos[i][d]));
-				hi[d] = std::max(hi[d], R(pos[i][d]));
-			}
-			rmax = std::max(rmax, radius[i]);
-		}
-		R    cell = 2 * rmax + skin;
-		long dims[3];
-		for (;;) { // at most a few cells per sphere (a sparse scene: larger cells)
-			long total = 1;
-			for (int d = 0; d < 3; ++d) {
-				dims[d] = long((hi[d] - lo[d]) / cell) + 1;
-				total *= dims[d];
-			}
-			if (total <= 8L * n + 64) break;
-			cell *= R(1.5);
-		}
-		auto cellOf = [&](int i, int d) { return std::min(dims[d] - 1, long((pos[i][d] - lo[d]) / cell)); };
-		const long        nCells = dims[0] * dims[1] * dims[2];
-		std::vector<long> start(nCells + 1, 0), of(n);
-		for (int i = 0; i < n; ++i) {
-			of[i] = (cellOf(i, 2) * dims[1] + cellOf(i, 1)) * dims[0] + cellOf(i, 0);
-			++start[of[i] + 1];
-		}
-		for (long c = 0; c < nCells; ++c)
-			start[c + 1] += start[c];
-		std::vector<int>  members(n);
-		std::vector<long> fill(start.begin(), start.end() - 1);
+		R rmax = 0;
 		for (int i = 0; i < n; ++i)
-			members[fill[of[i]]++] = i;
+			rmax = std::max(rmax, radius[i]);
+		CellGrid<V, R> grid;
+		grid.build(pos, 2 * rmax + skin);
+		const R* lo = grid.lo;
 		struct Keyed {
 			uint64_t key;
 			int      a, b;
@@ -78,28 +109,27 @@ namespace nbr {
 		std::vector<Keyed> keyed;
 		keyed.reserve(size_t(n) * 8);
 		for (int i = 0; i < n; ++i) {
-			const long cx = cellOf(i, 0), cy = cellOf(i, 1), cz = cellOf(i, 2);
-			for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z)
-				for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y)
-					for (long x = std::max(0L, cx - 1); x <= std::min(dims[0] - 1, cx + 1); ++x) {
-						const long c = (z * dims[1] + y) * dims[0] + x;
-						for (long m = start[c]; m < start[c + 1]; ++m) {
-							const int j = members[m];
-							if (j <= i) continue;
-							R d2 = 0, mid[3];
-							for (int d = 0; d < 3; ++d) {
-								const R dd = pos[j][d] - pos[i][d];
-								d2 += dd * dd;
-								mid[d] = R(0.5) * (pos[i][d] + pos[j][d]);
-							}
-							const R reach = radius[i] + radius[j] + skin;
-							if (d2 >= reach * reach) continue;
-							uint64_t q[3];
-							for (int d = 0; d < 3; ++d)
-								q[d] = uint64_t(std::max(R(0), (mid[d] - lo[d]) / orderCell));
-							keyed.push_back({ mortonKey(q[0], q[1], q[2]), i, j });
-						}
-					}
+			long c0[3], c1[3];
+			for (int d = 0; d < 3; ++d) {
+				const long c = grid.cellOf(pos[i][d], d);
+				c0[d]        = std::max(0L, c - 1);
+				c1[d]        = std::min(grid.dims[d] - 1, c + 1);
+			}
+			grid.forEachIn(c0, c1, [&](int j) {
+				if (j <= i) return;
+				R d2 = 0, mid[3];
+				for (int d = 0; d < 3; ++d) {
+					const R dd = pos[j][d] - pos[i][d];
+					d2 += dd * dd;
+					mid[d] = R(0.5) * (pos[i][d] + pos[j][d]);
+				}
+				const R reach = radius[i] + radius[j] + skin;
+				if (d2 >= reach * reach) return;
+				uint64_t q[3];
+				for (int d = 0; d < 3; ++d)
+					q[d] = uint64_t(std::max(R(0), (mid[d] - lo[d]) / orderCell));
+				keyed.push_back({ mortonKey(q[0], q[1], q[2]), i, j });
+			});
 		}
 		std::sort(keyed.begin(), keyed.end(), [](const Keyed& u, const Keyed& w) {
 			if (u.key != w.key) return u.key < w.key;

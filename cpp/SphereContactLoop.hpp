@@ -5,6 +5,7 @@
 #pragma once
 
 #include "ContactStep.hpp"
+#include "ToolContactGeometry.hpp"
 #include <core/Body.hpp>
 #include <core/Shape.hpp>
 #include <core/GlobalEngine.hpp>
@@ -219,6 +220,7 @@ private:
 		Se3r         se3, se3AtBuild;
 		Vector3r     vel { Vector3r::Zero() }, angVel { Vector3r::Zero() };
 		Real         refRadiusFactor = 1; // the ScGeom's radius1 of a contact: this times the sphere's radius (facets: 2)
+		std::vector<Vector3r> points;     // in its own frame, the points that bound it (vertices, corners; a wall: none)
 	};
 	std::vector<Tool>         tools;
 	Real                      boxDetectionFactor = 1; // Ig2_Box_Sphere_ScGeom.interactionDetectionFactor
@@ -273,6 +275,8 @@ private:
 		return key(std::min(idA, idB), std::max(idA, idB));
 	}
 	static long long key(Body::id_t a, Body::id_t b) { return (static_cast<long long>(a) << 32) | static_cast<unsigned int>(b); }
+	static Body::id_t firstOf(long long k) { return Body::id_t(k >> 32); }  // key's a
+	static Body::id_t secondOf(long long k) { return Body::id_t(k & 0xffffffff); } // key's b
 	void             setUp();                         // particles, collider mask, import of the generic path's contacts
 	bool             gather();                        // false if the particle set changed
 	bool             needsRebuild() const;
@@ -295,6 +299,7 @@ private:
 	bool             gatherTools();                   // false if a tool changed
 	bool             toolsMoved() const;              // a tool's point moved skin/2 since the build
 	void             buildToolPairs(std::vector<Pair>& out) const; // candidates within r + skin, sorted
+	tool::Contact    toolContact(const Tool& tool, int particle, bool real) const; // the tool's Ig2 functor's geometry
 	//! One thread's sums over its block of pairs in a step.
 	struct ThreadSums {
 		std::vector<Vector3r>*  F = nullptr; // forces and torques per local body
@@ -307,12 +312,13 @@ private:
 	struct PairMotion {
 		const Vector3r *x1, *v1, *w1, *x2, *v2, *w2;
 	};
-	//! One step of pair k's contact with this step's geometry (ScGeom::precompute, then the Law2's work):
-	//! the law (cpp/ContactStep.hpp), its energies, and the forces into this thread's buffers.
+	//! What every pair's step of a step reads (set before the threads' loop).
 	struct StepSettings {
 		Real dt = 0, slidingStopFraction = 0;
 		bool track = false, keepSeparated = false;
 	} step;
+	//! One step of pair k's contact with this step's geometry (ScGeom::precompute, then the Law2's work):
+	//! the law (cpp/ContactStep.hpp), its energies, and the forces into this thread's buffers.
 	void lawStep(size_t k, bool isNew, Real h, const Vector3r& n, const Vector3r& contactPoint, const PairMotion& m, ThreadSums& s);
 	void stepParticlePair(size_t k, ThreadSums& s);
 	void stepToolPair(size_t k, ThreadSums& s);

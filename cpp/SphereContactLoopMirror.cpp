@@ -171,7 +171,7 @@ void SphereContactLoop::takeBackMirrors()
 	}
 	indexPairs();
 	for (const long long kk : mirrored) {
-		const Body::id_t id1 = Body::id_t(kk >> 32), id2 = Body::id_t(kk & 0xffffffff);
+		const Body::id_t id1 = firstOf(kk), id2 = secondOf(kk);
 		// O.interactions.erase resets the interaction (no geometry, no physics: the collider would delete it); clear() removes it
 		const shared_ptr<Interaction>& I  = scene->interactions->find(id1, id2);
 		const auto                     it = pairIndex.find(kk);

@@ -23,7 +23,7 @@ void SphereContactLoop::importGenericContacts()
 		const auto* geom = dynamic_cast<const ScGeom*>(I->geom.get());
 		if (!I->isReal() || !phys || !geom || !phys->started) continue;
 		const long long  kk  = pairKey(I->getId1(), I->getId2()); // (smaller, larger) or (tool, particle)
-		const Body::id_t id1 = Body::id_t(kk >> 32), id2 = Body::id_t(kk & 0xffffffff);
+		const Body::id_t id1 = firstOf(kk), id2 = secondOf(kk);
 		const bool       same = I->getId1() == id1; // else the vectors on "body 2" point the other way
 		Parked           q;
 		q.v                       = phys->variables();
@@ -52,8 +52,8 @@ void SphereContactLoop::importGenericContacts()
 		if (parked.count(kk)) continue;
 		Parked q;
 		q.v         = epa::keptHistory(p->variables());
-		q.body1     = Body::byId(Body::id_t(kk >> 32), scene);
-		q.body2     = Body::byId(Body::id_t(kk & 0xffffffff), scene);
+		q.body1     = Body::byId(firstOf(kk), scene);
+		q.body2     = Body::byId(secondOf(kk), scene);
 		parked[kk]  = q;
 	}
 }

@@ -85,8 +85,8 @@ void SphereContactLoop::preSave(SphereContactLoop&)
 	}
 	for (const auto& q : parked) {
 		if (q.second.active || !isCurrent(q.second)) continue;
-		savedSeparated.push_back(int(q.first >> 32));
-		savedSeparated.push_back(int(q.first & 0xffffffff));
+		savedSeparated.push_back(firstOf(q.first));
+		savedSeparated.push_back(secondOf(q.first));
 		pack(savedRecords, q.second.v);
 	}
 }

@@ -5,6 +5,7 @@
 *************************************************************************/
 #include "SphereContactLoop.hpp"
 #include "ElastoPlasticAdhesive.hpp"
+#include "NeighbourGrid.hpp"
 #include "ToolContactGeometry.hpp"
 #include <core/InteractionLoop.hpp>
 #include <core/Omega.hpp>
@@ -28,64 +29,6 @@ namespace yade {
    Ig2's geometry (cpp/ToolContactGeometry.hpp) and the same law step as the particle pairs. */
 
 namespace {
-
-	//! The particles on a grid of cells, for the tools' candidates.
-	struct ParticleGrid {
-		Vector3r          lo { Vector3r::Zero() };
-		Real              cell = 1;
-		long              dims[3] { 1, 1, 1 };
-		std::vector<long> start;
-		std::vector<int>  members;
-
-		void build(const std::vector<Vector3r>& pos, Real cellSize)
-		{
-			const size_t n = pos.size();
-			cell           = cellSize;
-			Vector3r hi    = pos.empty() ? Vector3r::Zero() : pos[0];
-			lo             = hi;
-			for (const auto& x : pos) {
-				lo = lo.cwiseMin(x);
-				hi = hi.cwiseMax(x);
-			}
-			for (;;) { // at most a few cells per particle
-				long total = 1;
-				for (int d = 0; d < 3; ++d) {
-					dims[d] = long((hi[d] - lo[d]) / cell) + 1;
-					total *= dims[d];
-				}
-				if (total <= 8L * long(n) + 64) break;
-				cell *= 1.5;
-			}
-			start.assign(size_t(dims[0] * dims[1] * dims[2] + 1), 0);
-			std::vector<long> of(n);
-			for (size_t i = 0; i < n; ++i) {
-				of[i] = (cellOf(pos[i][2], 2) * dims[1] + cellOf(pos[i][1], 1)) * dims[0] + cellOf(pos[i][0], 0);
-				++start[size_t(of[i] + 1)];
-			}
-			for (size_t c = 0; c + 1 < start.size(); ++c)
-				start[c + 1] += start[c];
-			members.resize(n);
-			std::vector<long> fill(start.begin(), start.end() - 1);
-			for (size_t i = 0; i < n; ++i)
-				members[size_t(fill[size_t(of[i])]++)] = int(i);
-		}
-		long cellOf(Real x, int d) const { return std::max(0L, std::min(dims[d] - 1, long(std::floor((x - lo[d]) / cell)))); }
-		//! f(particle) for the particles in the cells that overlap the box [a, b] (ascending particle index)
-		template <class F> void forEachNear(const Vector3r& a, const Vector3r& b, F&& f) const
-		{
-			std::vector<int> found;
-			for (long z = cellOf(a[2], 2); z <= cellOf(b[2], 2); ++z)
-				for (long y = cellOf(a[1], 1); y <= cellOf(b[1], 1); ++y)
-					for (long x = cellOf(a[0], 0); x <= cellOf(b[0], 0); ++x) {
-						const long c = (z * dims[1] + y) * dims[0] + x;
-						for (long m = start[size_t(c)]; m < start[size_t(c + 1)]; ++m)
-							found.push_back(members[size_t(m)]);
-					}
-			std::sort(found.begin(), found.end());
-			for (int i : found)
-				f(i);
-		}
-	};
 
 	//! The points that bound a tool's extent in its own frame (a facet's vertices, a box's corners; a wall has none).
 	std::vector<Vector3r> toolPoints(const Shape& shape)
@@ -180,8 +123,9 @@ void SphereContactLoop::setUpTools(int mask)
 			}
 			continue;
 		}
-		t.shape = b->shape.get();
-		t.se3   = t.se3AtBuild = b->state->se3;
+		t.shape  = b->shape.get();
+		t.points = toolPoints(*t.shape);
+		t.se3    = t.se3AtBuild = b->state->se3;
 		localOf[b->id]         = int(localIds.size());
 		localIds.push_back(b->id);
 		localBodies.push_back(b.get());
@@ -243,7 +187,7 @@ bool SphereContactLoop::toolsMoved() const
 			if (std::pow(t.se3.position[ax] - t.se3AtBuild.position[ax], 2) > limit2) return true;
 			continue;
 		}
-		for (const auto& v : toolPoints(*t.shape))
+		for (const auto& v : t.points)
 			if (((t.se3.position + t.se3.orientation * v) - (t.se3AtBuild.position + t.se3AtBuild.orientation * v)).squaredNorm() > limit2) return true;
 	}
 	return false;
@@ -257,21 +201,23 @@ void SphereContactLoop::buildToolPairs(std::vector<Pair>& out) const
 	Real rmax = 0;
 	for (Real r : radius)
 		rmax = std::max(rmax, r);
-	ParticleGrid grid;
+	nbr::CellGrid<Vector3r, Real> grid;
 	grid.build(pos, 2 * rmax + skinUsed);
 	const Real reach = rmax + skinUsed;
 	for (size_t t = 0; t < tools.size(); ++t) {
 		const Tool& tool = tools[t];
-		Vector3r    a, b;
+		Vector3r    a, b; // the box of the particles' centres that can be within reach
 		if (tool.kind == Tool::WallTool) { // an infinite plane: the slab within reach of it
 			const int ax = static_cast<const Wall*>(tool.shape)->axis;
-			a            = grid.lo;
-			b            = grid.lo + Vector3r(grid.dims[0], grid.dims[1], grid.dims[2]) * grid.cell;
-			a[ax]        = tool.se3.position[ax] - reach;
-			b[ax]        = tool.se3.position[ax] + reach;
+			for (int d = 0; d < 3; ++d) {
+				a[d] = grid.lo[d];
+				b[d] = grid.lo[d] + grid.dims[d] * grid.cell;
+			}
+			a[ax] = tool.se3.position[ax] - reach;
+			b[ax] = tool.se3.position[ax] + reach;
 		} else {
 			a = b = tool.se3.position;
-			for (const auto& v : toolPoints(*tool.shape)) {
+			for (const auto& v : tool.points) {
 				const Vector3r x = tool.se3.position + tool.se3.orientation * v;
 				a                = a.cwiseMin(x);
 				b                = b.cwiseMax(x);
@@ -279,18 +225,28 @@ void SphereContactLoop::buildToolPairs(std::vector<Pair>& out) const
 			a -= Vector3r::Constant(reach);
 			b += Vector3r::Constant(reach);
 		}
+		long c0[3], c1[3];
+		for (int d = 0; d < 3; ++d) {
+			c0[d] = grid.cellOf(a[d], d);
+			c1[d] = grid.cellOf(b[d], d);
+		}
+		std::vector<int> near;
+		grid.forEachIn(c0, c1, [&](int i) { near.push_back(i); });
+		std::sort(near.begin(), near.end());
 		const int toolLocal = int(nParticles + t);
-		grid.forEachNear(a, b, [&](int i) {
-			tool::Contact g;
-			switch (tool.kind) {
-				case Tool::FacetTool: g = tool::facetSphere(*static_cast<const Facet*>(tool.shape), tool.se3, pos[i], radius[i], true); break;
-				case Tool::BoxTool: g = tool::boxSphere(*static_cast<const Box*>(tool.shape), tool.se3, pos[i], radius[i], boxDetectionFactor, true); break;
-				case Tool::WallTool: g = tool::wallSphere(*static_cast<const Wall*>(tool.shape), tool.se3.position, pos[i], radius[i], true); break;
-			}
-			if (!(g.depth > -skinUsed)) return;
-			out.push_back({ localIds[toolLocal], localIds[i], toolLocal, i, false, false, true, 0 });
-		});
+		for (int i : near)
+			if (toolContact(tool, i, true).depth > -skinUsed) out.push_back({ localIds[toolLocal], localIds[i], toolLocal, i, false, false, true, 0 });
 	}
+}
+
+tool::Contact SphereContactLoop::toolContact(const Tool& tool, int i, bool real) const
+{
+	switch (tool.kind) {
+		case Tool::FacetTool: return tool::facetSphere(*static_cast<const Facet*>(tool.shape), tool.se3, pos[i], radius[i], real);
+		case Tool::BoxTool: return tool::boxSphere(*static_cast<const Box*>(tool.shape), tool.se3, pos[i], radius[i], boxDetectionFactor, real);
+		case Tool::WallTool: break;
+	}
+	return tool::wallSphere(*static_cast<const Wall*>(tool.shape), tool.se3.position, pos[i], radius[i], real);
 }
 
 // The Ig2 functor's geometry of a tool's contact, then the same law step as a particle pair's.
@@ -299,12 +255,7 @@ void SphereContactLoop::stepToolPair(size_t k, ThreadSums& s)
 	const Pair& p    = pairList[k];
 	const Tool& tool = tools[size_t(p.a) - nParticles];
 	const int   b    = p.b;
-	tool::Contact g;
-	switch (tool.kind) {
-		case Tool::FacetTool: g = tool::facetSphere(*static_cast<const Facet*>(tool.shape), tool.se3, pos[b], radius[b], p.active); break;
-		case Tool::BoxTool: g = tool::boxSphere(*static_cast<const Box*>(tool.shape), tool.se3, pos[b], radius[b], boxDetectionFactor, p.active); break;
-		case Tool::WallTool: g = tool::wallSphere(*static_cast<const Wall*>(tool.shape), tool.se3.position, pos[b], radius[b], p.active); break;
-	}
+	const tool::Contact g = toolContact(tool, b, p.active);
 	if (!g.touches) return; // not in contact (an existing contact always has its geometry)
 	lawStep(k, !p.active, g.depth, g.normal, g.contactPoint, PairMotion { &tool.se3.position, &tool.vel, &tool.angVel, &pos[b], &vel[b], &angVel[b] }, s);
 }

@@ -4,11 +4,7 @@ Ig2_Facet_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom and Ig2_Wall_Sphere_ScGeom, the c
 InteractionLoop, on the same scenes, one thread, same time step. The two share only the law's step
 (cpp/ContactStep.hpp), so a wrong geometry, lever arm, candidate list or force on a tool shows here
 as a contact or a tool's force that leaves the generic path's."""
-import math
-import types
-
 import numpy as np
-import pytest
 from numpy.testing import assert_allclose
 
 import scenes
@@ -57,8 +53,9 @@ def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True, tools_last=Fals
         add_tool(utils.wall(x, axis=0, sense=sense, material=st), "wall")
     if not tools_last:
         append_tools()
-    # spheres around each tool, touching it (0.05 of their radius) and moving slowly into it, so that
-    # adhesion holds many of them; some start inside the box (its inside branch) and are thrown out
+    # spheres around each tool, touching it (0.05 of their radius) and moving slowly into it; some start
+    # inside the box (its inside branch). All are thrown off within 200 steps: contacts form, load, unload
+    # and end, and their histories stay
     placed = []  # (centre for a radius r, velocity)
     centre_of_facet = q.mean(axis=0)
     n = np.cross(q[1] - q[0], q[2] - q[0])

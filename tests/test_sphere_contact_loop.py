@@ -252,15 +252,20 @@ def test_stored_die_reference_holds_on_our_loop():
 PLANAR_KEYS = ("pos", "vel", "force")
 
 
-def _scenario_states(build, defaults, contact_loop, steps, **overrides):
+def _scenario_states(build, defaults, contact_loop, steps, reordered=False, **overrides):
     """state() of a scenario's scene built with ``contact_loop`` after each 1000 of ``steps`` steps, and the
     deformation its ParticleRecorder recorded (each particle's share of its contacts' overlaps, or of
     their permanent deformation once open: on our loop, read from its pairs, which are not in the
-    interaction container) at every sample."""
+    interaction container) at every sample. ``reordered``: the generic path with its interactions
+    reordered every 500 steps (InteractionOrder), the band of compare_with_band."""
     import types
     from yade import O
+    from yade.wrapper import InteractionOrder
     h = build(types.SimpleNamespace(**dict(defaults, contactLoop=contact_loop, **overrides)))
     assert (engines.CONTACT_LOOP_LABEL in [e.label for e in O.engines]) == (contact_loop == "own")
+    if reordered:
+        order = next(e for e in O.engines if isinstance(e, InteractionOrder))
+        order.minBodies, order.onlyWithThreads, order.iterPeriod = 0, False, 500
     states = []
     for _ in range(steps // 1000):
         runner.run_steps(1000)
@@ -288,20 +293,26 @@ def test_paper_a_chain_follows_the_generic_path_to_the_bit():
 
 def test_paper_d_hex_assembly_follows_the_generic_path():
     """The 2D hexagonal assembly (scenarios/assembly2d, contactLoop='own', friction and adhesion) struck by
-    its hammer, over 10 000 steps: trajectories, forces, energies and the recorded deformation within the
-    issue's 1e-9 of each quantity's scale (six contacts a particle: the order of their sum differs;
-    measured 4e-12 on the velocities)."""
+    its hammer, over 10 000 steps: trajectories, energies and the recorded deformation within the issue's
+    1e-9 of each quantity's scale (six contacts a particle: the order of their sum differs; measured 4e-12
+    on the velocities). The net forces, sums of six nearly cancelling terms in another order (their walls
+    and hammer are the loop's tools too since session 18), also within 1e-9 over the first 5000 steps
+    (measured 2.5e-19 after 10 steps, 2.0e-11 at 3000); after that, as rounding grows in this chaotic
+    packing (2.4e-9 at 10 000), within the band a mere reordering of the generic path's sums opens
+    (compare_with_band's 100x), as in the box and die tests."""
     from yade_ext.scenarios import assembly2d
     kw = dict(friction=True, adhesion=True, widthRadii=12.0, nRows=12)
     generic, deformation_generic = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "generic", 10000, **kw)
+    reordered, _ = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "generic", 10000, reordered=True, **kw)
     own, deformation_own = _scenario_states(assembly2d.build, assembly2d.DEFAULTS, "own", 10000, **kw)
-    for g, o in zip(generic, own):
+    for k, (g, r, o) in enumerate(zip(generic, reordered, own)):
         assert_same_trajectory(g, o, rtol=1e-9, keys=("pos", "vel"))
-        # a net force is a sum of six nearly cancelling ones, and the particles' sums differ in order (their
-        # contacts with the walls and the hammer are the loop's too since session 18): measured 2.5e-19 of the
-        # scale after 10 steps, growing to 2.0e-11 at 3000 and 2.4e-9 at 10 000 while the positions agree to
-        # 1.2e-15; in the 2-thread process, whose generic path does not repeat its own sums, the late band
-        assert_same_trajectory(g, o, rtol=LATE_FLOOR if TWO_THREADS else 1e-8, keys=("force",))
+        # in the 2-thread process, whose generic path does not repeat its own sums, the late band throughout
+        if k < 5 and not TWO_THREADS:
+            assert_same_trajectory(g, o, rtol=1e-9, keys=("force",))
+        else:
+            band = divergence(g, r, "force")
+            assert divergence(g, o, "force") <= max(1e-9, LATE_FLOOR, 100 * band), (k, divergence(g, o, "force"), band)
         np.testing.assert_array_equal(o["ang"], g["ang"])  # rotations blocked: zero on both
     assert deformation_generic.max() > 0
     assert_allclose(deformation_own, deformation_generic, rtol=0, atol=1e-9 * deformation_generic.max())
