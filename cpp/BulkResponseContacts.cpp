@@ -84,25 +84,27 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 			addContact(phys, -1, I->getId1(), I->getId2(), geom->penetrationDepth, phys->contactRadius, geom->normal, geom->contactPoint);
 		}
 	}
-	// the particle pairs of SphereContactLoop, which are not in the container (two spheres each): as the
-	// loop recorded them (in its pairs' order; it has set their bulk force to 0), or by a walk of its records.
-	// A sphere pair's contact point is not needed (only a flat body takes a torque).
+	// the contacts SphereContactLoop holds, which are not in the container (particle pairs, then the
+	// particles' contacts with the tools it holds): as the loop recorded them (in its pairs' order; it has
+	// set their bulk force to 0), or by a walk of its records. Only a flat body takes a torque: a tool
+	// contact's point is read from its record (this step's), a sphere pair's is not needed.
 	if (auto* loop = SphereContactLoop::mutableOf(*scene)) {
-		const auto* blocks = scanContainer ? nullptr : loop->bulkEntriesOf(scene->iter);
+		const auto* blocks      = scanContainer ? nullptr : loop->bulkEntriesOf(scene->iter);
+		auto&       records     = loop->mutableRecords();
+		const auto  pointOfPair = [&](size_t k) { return loop->isToolPair(k) ? records[k].contactPoint : Vector3r(Vector3r::Zero()); };
 		if (blocks) {
 			for (const auto& block : *blocks)
 				for (const auto& e : block)
-					addContact(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, Vector3r::Zero());
+					addContact(nullptr, e.pair, e.id1, e.id2, e.overlap, e.contactRadius, e.normal, pointOfPair(size_t(e.pair)));
 		} else {
-			lawRecorded         = false;
-			const auto& pairs   = loop->pairs();
-			auto&       records = loop->mutableRecords();
+			lawRecorded       = false;
+			const auto& pairs = loop->pairs();
 			for (size_t k = 0; k < pairs.size(); ++k) {
 				auto& r         = records[k];
 				r.bulkForce     = 0;
 				r.bulkStiffness = 0;
 				if (pairs[k].active && pairs[k].valid)
-					addContact(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, Vector3r::Zero());
+					addContact(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, pointOfPair(k));
 			}
 		}
 	}

@@ -122,6 +122,8 @@ public:
 	//! A particle's radius; a tool's is infinite (a flat body, as the Ip2 takes it)
 	Real particleRadius(int local) const { return size_t(local) < nParticles ? radius[local] : std::numeric_limits<Real>::infinity(); }
 	bool isTool(int local) const { return size_t(local) >= nParticles; }
+	//! Pair k of pairs() is a particle's contact with a tool (body 1 the tool).
+	bool isToolPair(size_t k) const { return k >= firstToolPair; }
 	//! The SphereContactLoop of the scene's engines that has set up its particles, or nullptr.
 	static const SphereContactLoop* of(const Scene& scene);
 	//! The same, for BulkResponse, which writes the bulk force and stiffness of each contact (serial engine).
@@ -182,7 +184,7 @@ public:
 		((int,pairCount,0,(Attr::readonly|Attr::noSave),"Pairs in the neighbour list."))
 		((int,contactCount,0,(Attr::readonly|Attr::noSave),"Pairs in contact (real interactions on the generic path) after the last step."))
 		((int,particleCount,0,(Attr::readonly|Attr::noSave),"Particles handled."))
-		((bool,takeTools,true,,"Handle the particles' contacts with tools here too: facets, boxes and axis-aligned walls of ElastoPlasticAdhesiveMat whose groupMask meets no body but particles and tools, with the InteractionLoop's Ig2_Facet_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom at their defaults (the same geometry, statement for statement: cpp/ToolContactGeometry.hpp). The tools leave the collider while this engine holds them (:yref:`Body.bounded` False; :yref:`releaseTools<SphereContactLoop.releaseTools>` gives them back; a scene saved meanwhile keeps them out: load it with its engines, or replace them with ``engines.replace_engines``, which gives them back). Not with :yref:`BulkResponse` (its tool contacts stay on the generic path). False: every tool contact on the generic path."))
+		((bool,takeTools,true,,"Handle the particles' contacts with tools here too: facets, boxes and axis-aligned walls of ElastoPlasticAdhesiveMat whose groupMask meets no body but particles and tools, with the InteractionLoop's Ig2_Facet_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom at their defaults (the same geometry, statement for statement: cpp/ToolContactGeometry.hpp). The tools leave the collider while this engine holds them (:yref:`Body.bounded` False; :yref:`releaseTools<SphereContactLoop.releaseTools>` gives them back; a scene saved meanwhile keeps them out: load it with its engines, or replace them with ``engines.replace_engines``, which gives them back). With :yref:`BulkResponse` too (it reads the held tool contacts from this engine). False: every tool contact on the generic path."))
 		((int,toolCount,0,(Attr::readonly|Attr::noSave),"Tools handled (see takeTools)."))
 		((std::string,toolsGenericBecause,"",(Attr::readonly|Attr::noSave),"Why tools of the scene stay on the generic path ('' if none does), e.g. a tool that meets a sphere that is not a particle."))
 		// the saved state (O.save): packed in preSave, unpacked at the first step after O.load

@@ -74,14 +74,6 @@ void SphereContactLoop::setUpTools(int mask)
 				walls = !static_cast<const Ig2_Wall_Sphere_ScGeom*>(f.get())->hertzian;
 		}
 	}
-	// the bulk response reads a particle's contacts with tools from the interaction container
-	for (size_t i = 0; i < nParticles; ++i)
-		if (static_cast<const ElastoPlasticAdhesiveMat*>(localBodies[i]->material.get())->highDensity != "none") {
-			toolsGenericBecause = "a particle has highDensity='" + static_cast<const ElastoPlasticAdhesiveMat*>(localBodies[i]->material.get())->highDensity
-			        + "' (BulkResponse reads its contacts with tools from the interaction container)";
-			giveBack = true;
-			break;
-		}
 	// the groupMask bits of every other body a tool could touch: spheres (and any other shape) that are not particles
 	int others = 0;
 	for (const auto& b : *scene->bodies) {

@@ -90,6 +90,9 @@ def test_cluster_state_and_forces_on_bodies_match_the_independent_model(contact_
     (al, st), ids, wid, x0, z0 = _cluster(contact_loop=contact_loop)
     ref = _reference()
     steps = 60
+    O.step()  # the loop sets up: with 'own' it holds the wall too (its contacts and their bulk forces)
+    if contact_loop == "own":
+        assert next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").toolCount == 1
     for n in range(1, steps + 1):
         s = 1 - 0.0035 * n
         x, zw = x0 * s, z0 * s

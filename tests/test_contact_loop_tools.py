@@ -21,14 +21,18 @@ def _loop():
     return next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
 
 
-def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True, tools_last=False):
+def tool_zoo(contact_loop, seed=5, friction=True, adhesion=True, tools_last=False, bulk=False):
     """Spheres thrown at every kind of tool contact: a tilted facet (its face, edges and vertices), a
     tilted, spinning Box (spheres that start with their centre inside it, and outside), and walls of
-    sense -1, 0 and +1; friction, adhesion, spins. Returns the tools' ids by kind."""
+    sense -1, 0 and +1; friction, adhesion, spins. ``bulk``: the spheres' material has the bulk response
+    with psi_b = 0.999, so that one contact confines a sphere and every later contact of it carries a
+    bulk force. Returns the tools' ids by kind."""
     from yade import O, utils
     rng = np.random.default_rng(seed)
     O.reset()
     al = materials.aluminium(adhesion=adhesion, friction=friction)
+    if bulk:
+        al.highDensity, al.psiB = "bulk", 0.999
     st = materials.loading_steel(friction=friction, mu=0.2 if friction else None)
     for m in (al, st):
         O.materials.append(m)
@@ -110,17 +114,23 @@ def tool_loads(tools):
     return np.array([np.concatenate([O.forces.f(t, sync=True), O.forces.t(t, sync=True)]) for t in tools])
 
 
-def run_zoo(contact_loop, checkpoints):
+def tool_bulk_forces(tools):
+    """The bulk response's force of every real tool contact (read through O.interactions)."""
+    from yade import O
+    return {(I.id1, I.id2): I.phys.bulkForce for t in tools for I in O.interactions.withBody(t) if I.isReal}
+
+
+def run_zoo(contact_loop, checkpoints, bulk=False):
     """Contacts and tool loads at each of the steps ``checkpoints``, and the particles' states."""
     from yade import O
-    tools = tool_zoo(contact_loop)
+    tools = tool_zoo(contact_loop, bulk=bulk)
     ids = sorted(t for v in tools.values() for t in v)
     out, done = [], 0
     for n in checkpoints:
         runner.run_steps(n - done)
         done = n
         particles = [b for b in O.bodies if b.shape.__class__.__name__ == "Sphere"]
-        out.append(dict(contacts=tool_contacts(ids), loads=tool_loads(ids),
+        out.append(dict(contacts=tool_contacts(ids), loads=tool_loads(ids), bulk=tool_bulk_forces(ids),
                         pos=np.array([b.state.pos for b in particles]), vel=np.array([b.state.vel for b in particles])))
     return tools, out
 
@@ -158,6 +168,31 @@ def test_every_tool_contact_follows_the_ig2_functors():
     fn /= np.linalg.norm(fn)
     off_face = [abs(abs(np.dot(nv, fn)) - 1) > 1e-6 for nv in normals]
     assert any(off_face) and not all(off_face)
+
+
+def test_bulk_response_at_tool_contacts_follows_the_generic_path():
+    """With the bulk response (highDensity='bulk', BulkResponse) the loop still holds the tools: the
+    bulk forces of their contacts (read through O.interactions), the forces and torques on the tools (a
+    flat body takes the bulk force's torque about its contact point) and the spheres' motion equal the
+    generic path's, where the tools' contacts are interactions of the container. The bulk sums are taken
+    in another order (the loop's tool pairs come after its particle pairs): to 1e-9 of their scale."""
+    from yade import O
+    checkpoints = (1, 10, 20, 30, 40, 60, 300)  # the bulk forces act while the first contacts last (about 40 steps)
+    _, own = run_zoo("own", checkpoints, bulk=True)
+    assert _loop().toolCount == 5 and _loop().toolsGenericBecause == ""
+    bulk_engine = next(e for e in O.engines if e.__class__.__name__ == "BulkResponse")
+    assert bulk_engine.nActivated > 0
+    _, generic = run_zoo("generic", checkpoints, bulk=True)
+    carried = 0
+    for n, g, o in zip(checkpoints, generic, own):
+        assert set(o["bulk"]) == set(g["bulk"]), n
+        scale = max(1e-30, max(abs(v) for v in g["bulk"].values()) if g["bulk"] else 0)
+        for pair, f in g["bulk"].items():
+            assert abs(o["bulk"][pair] - f) <= 1e-9 * scale, (n, pair, o["bulk"][pair], f)
+        carried += sum(1 for f in g["bulk"].values() if f > 0)
+        assert_allclose(o["loads"], g["loads"], rtol=0, atol=1e-9 * np.abs(g["loads"]).max(), err_msg=f"tool loads at step {n}")
+        assert_allclose(o["pos"], g["pos"], rtol=0, atol=1e-9 * np.abs(g["pos"]).max())
+    assert carried > 10, "tool contacts must carry bulk forces for the comparison to mean something"
 
 
 def _tool_ids(tools):
