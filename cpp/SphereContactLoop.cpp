@@ -40,6 +40,10 @@ namespace {
 #endif
 	}
 
+	//! Threads for a loop of n items: one per ``perThread`` items, at most the available ones (a small
+	//! scene runs on one: a parallel region costs more than its work there).
+	int threadsFor(size_t n, size_t perThread) { return std::max(1, std::min(threadCount(), int(n / perThread) + 1)); }
+
 } // namespace
 
 const SphereContactLoop* SphereContactLoop::of(const Scene& scene)
@@ -50,20 +54,29 @@ const SphereContactLoop* SphereContactLoop::of(const Scene& scene)
 }
 
 // ------------------------------------------------------------------ per step
+// The particles' state, read through each Body: in threads for a large scene, as the step's serial part
+// it was the larger share of what kept two threads from 1.8x (each read is a cache miss on a Body and its State).
 bool SphereContactLoop::gather()
 {
 	if (scene->bodies->size() != bodiesSeen) return false;
 	const auto& bodies = *scene->bodies;
-	for (size_t i = 0; i < nParticles; ++i) {
+	const long  n      = long(nParticles);
+	bool        same   = true;
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static) num_threads(threadsFor(nParticles, 512)) reduction(&& : same)
+#endif
+	for (long i = 0; i < n; ++i) {
 		const shared_ptr<Body>& b = bodies[localIds[i]];
-		if (!b || b.get() != localBodies[i]) return false;
+		if (!b || b.get() != localBodies[i] || static_cast<const Sphere*>(b->shape.get())->radius != radius[i]) {
+			same = false; // set up again: the state of the others is gathered then
+			continue;
+		}
 		const State& s = *b->state;
 		pos[i]         = s.pos;
 		vel[i]         = s.vel;
 		angVel[i]      = s.angVel;
-		if (static_cast<const Sphere*>(b->shape.get())->radius != radius[i]) return false;
 	}
-	return gatherTools();
+	return same && gatherTools();
 }
 
 bool SphereContactLoop::needsRebuild() const
@@ -192,7 +205,8 @@ void SphereContactLoop::stepParticlePair(size_t k, ThreadSums& s)
 
 void SphereContactLoop::action()
 {
-	takeBackMirrors(); // the contacts read since the last step leave the container
+	timingDeltas->start(); // O.timingEnabled: where the step goes (the engine's timingDeltas)
+	takeBackMirrors();     // the contacts read since the last step leave the container
 	if (!ready || restorePending) {
 		try {
 			setUp();
@@ -210,7 +224,9 @@ void SphereContactLoop::action()
 		setUp();
 		gather();
 	}
+	timingDeltas->checkpoint("gather");
 	if (needsRebuild()) rebuild();
+	timingDeltas->checkpoint("neighbour list");
 
 	step.dt                  = scene->dt;
 	step.track               = scene->trackEnergy;
@@ -220,7 +236,7 @@ void SphereContactLoop::action()
 	// a contact of a new pair of materials adds to materialConstants inside the threads' loop (in a critical
 	// section): without reallocation, so that the other thread's reads of it stay valid
 	materialConstants.reserve(materialConstants.size() + 64);
-	const int    nThreads = std::max(1, std::min(threadCount(), int(pairList.size() / 256) + 1));
+	const int    nThreads = threadsFor(pairList.size(), 256);
 	const size_t nLocal   = localIds.size();
 	threadForce.resize(nThreads);
 	threadTorque.resize(nThreads);
@@ -254,6 +270,9 @@ void SphereContactLoop::action()
 		sums[t] = s;
 #ifdef YADE_OPENMP
 #pragma omp barrier
+#endif
+		if (t == 0) timingDeltas->checkpoint("contacts");
+#ifdef YADE_OPENMP
 #pragma omp for schedule(static)
 #endif
 		for (long i = 0; i < long(nLocal); ++i) {
@@ -266,6 +285,7 @@ void SphereContactLoop::action()
 			scene->forces.addTorque(localIds[i], m);
 		}
 	}
+	timingDeltas->checkpoint("body forces");
 	contactCount = 0;
 	for (int t = 0; t < nThreads; ++t)
 		contactCount += sums[t].contacts;

@@ -194,7 +194,8 @@ public:
 		((vector<Real>,savedBuild,,(Attr::hidden|Attr::readonly),"Saved neighbour-list build: skin, then the particles' positions at the build (id, x, y, z)."))
 		((vector<Real>,savedToolBuild,,(Attr::hidden|Attr::readonly),"Saved tools (held, out of the collider) and their placement at the build: id, position (3), orientation (w, x, y, z) per tool."))
 		,
-		/*ctor*/,
+		/*ctor*/ timingDeltas = shared_ptr<TimingDeltas>(new TimingDeltas); // O.timingEnabled: the step's parts (gather, neighbour list, contacts, body forces)
+		,
 		.def("contacts",&SphereContactLoop::contacts,"The pairs in contact after the last step as a dict of lists: id1, id2 (id1 < id2 for two particles; the tool, then the particle, for a contact with a tool, as YADE orders it), overlap [m], normal (unit, from 1 to 2), contactPoint, normalForce and shearForce (vectors on body 2 [N]), contactRadius, branch, yielded, maxOverlap, kn, ks, elasticEnergy, bulkForce (of BulkResponse, [N]).")
 		.def("releaseTools",&SphereContactLoop::releaseTools,"Give the tools back to the collider (:yref:`Body.bounded` True) and their contacts to the interaction container (as :yref:`syncInteractions<SphereContactLoop.syncInteractions>`), for engines that replace this one (``engines.replace_engines`` calls it); this engine then takes no tools until O.engines change.")
 		.def("countSeparated",&SphereContactLoop::countSeparated,"Histories kept for separated pairs that left the neighbour list.")

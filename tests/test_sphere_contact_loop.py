@@ -137,6 +137,29 @@ def test_collisions_in_a_compressed_box_follow_the_generic_path():
     assert o["energy"]["plasticDissipation"] > 0 and o["energy"]["adhesionWork"] != 0 and o["energy"]["frictionDissipation"] > 0
 
 
+def test_a_large_box_gathers_in_threads_and_reports_where_its_step_goes():
+    """1331 spheres in the box (enough for the loop to gather their state in threads in the 2-thread
+    re-run), 40 steps with O.timingEnabled: the trajectory is the generic path's (1e-12 of each
+    quantity's scale; 1e-9 with 2 threads), and the loop's timingDeltas name the parts of its step, each
+    timed once per step."""
+    from yade import O
+    steps = 40
+    box_scene("generic", n_side=11)
+    runner.run_steps(steps)
+    g = state()
+    box_scene("own", n_side=11)
+    O.timingEnabled = True
+    try:
+        runner.run_steps(steps)
+    finally:
+        O.timingEnabled = False
+    assert_same_trajectory(g, state(), rtol=EARLY_RTOL)
+    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
+    parts = {label: (t, n) for label, t, n in loop.timingDeltas.data}
+    assert list(parts) == ["gather", "neighbour list", "contacts", "body forces"]
+    assert all(n == steps and t >= 0 for t, n in parts.values()), parts
+
+
 @pytest.mark.slow
 def test_dense_die_compaction_follows_the_generic_path():
     """The 3D die (200 spheres, radius 5 R, friction) pressed at 10 m/s from its settled fill, 10 000
