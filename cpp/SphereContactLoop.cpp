@@ -62,8 +62,9 @@ bool SphereContactLoop::gather()
 	const auto& bodies = *scene->bodies;
 	const long  n      = long(nParticles);
 	bool        same   = true;
+	const int   nt     = threadsFor(nParticles, 512);
 #ifdef YADE_OPENMP
-#pragma omp parallel for schedule(static) num_threads(threadsFor(nParticles, 512)) reduction(&& : same)
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(&& : same)
 #endif
 	for (long i = 0; i < n; ++i) {
 		const shared_ptr<Body>& b = bodies[localIds[i]];
@@ -220,6 +221,7 @@ void SphereContactLoop::action()
 		}
 		if (restorePending) restoreSaved();
 	}
+	if (toolsBoundForSave) holdToolsAgain();
 	if (!gather()) { // a particle or a tool was added, erased, replaced or resized
 		setUp();
 		gather();

@@ -184,7 +184,7 @@ public:
 		((int,pairCount,0,(Attr::readonly|Attr::noSave),"Pairs in the neighbour list."))
 		((int,contactCount,0,(Attr::readonly|Attr::noSave),"Pairs in contact (real interactions on the generic path) after the last step."))
 		((int,particleCount,0,(Attr::readonly|Attr::noSave),"Particles handled."))
-		((bool,takeTools,true,,"Handle the particles' contacts with tools here too: facets, boxes and axis-aligned walls of ElastoPlasticAdhesiveMat whose groupMask meets no body but particles and tools, with the InteractionLoop's Ig2_Facet_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom at their defaults (the same geometry, statement for statement: cpp/ToolContactGeometry.hpp). The tools leave the collider while this engine holds them (:yref:`Body.bounded` False; :yref:`releaseTools<SphereContactLoop.releaseTools>` gives them back; a scene saved meanwhile keeps them out: load it with its engines, or replace them with ``engines.replace_engines``, which gives them back). With :yref:`BulkResponse` too (it reads the held tool contacts from this engine). False: every tool contact on the generic path."))
+		((bool,takeTools,true,,"Handle the particles' contacts with tools here too: facets, boxes and axis-aligned walls of ElastoPlasticAdhesiveMat whose groupMask meets no body but particles and tools, with the InteractionLoop's Ig2_Facet_Sphere_ScGeom, Ig2_Box_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom at their defaults (the same geometry, statement for statement: cpp/ToolContactGeometry.hpp). The tools leave the collider while this engine holds them (:yref:`Body.bounded` False; :yref:`releaseTools<SphereContactLoop.releaseTools>` gives them back; O.save writes them in the collider, so that a saved scene loaded with other engines meets them, and this engine takes them out again at its next step). With :yref:`BulkResponse` too (it reads the held tool contacts from this engine). False: every tool contact on the generic path."))
 		((int,toolCount,0,(Attr::readonly|Attr::noSave),"Tools handled (see takeTools)."))
 		((std::string,toolsGenericBecause,"",(Attr::readonly|Attr::noSave),"Why tools of the scene stay on the generic path ('' if none does), e.g. a tool that meets a sphere that is not a particle."))
 		// the saved state (O.save): packed in preSave, unpacked at the first step after O.load
@@ -228,6 +228,7 @@ private:
 	std::vector<Tool>         tools;
 	Real                      boxDetectionFactor = 1; // Ig2_Box_Sphere_ScGeom.interactionDetectionFactor
 	bool                      toolsReleased      = false;
+	bool                      toolsBoundForSave  = false; // O.save put the held tools in the collider (preSave): holdToolsAgain
 	std::vector<Body::id_t>   heldTools; // out of the collider while held (a loaded scene's: from savedToolBuild)
 	//! the pair list: the particle pairs in [0, firstToolPair), the particle-tool pairs after them
 	std::vector<Pair>         pairList;
@@ -299,6 +300,7 @@ private:
 	void             energyIds();
 	// tools (SphereContactLoopTools.cpp)
 	void             setUpTools(int mask);            // which tools to hold; they leave the collider
+	void             holdToolsAgain();                // after O.save: out of the collider again
 	bool             gatherTools();                   // false if a tool changed
 	bool             toolsMoved() const;              // a tool's point moved skin/2 since the build
 	void             buildToolPairs(std::vector<Pair>& out) const; // candidates within r + skin, sorted

@@ -3,6 +3,7 @@
 *  reading them from Python                                              *
 *************************************************************************/
 #include "SphereContactLoop.hpp"
+#include <core/Omega.hpp>
 #include <core/Scene.hpp>
 #include <boost/python.hpp>
 
@@ -51,6 +52,16 @@ namespace {
 // continues with the same pairs, the same summation order and the same rebuild steps: identically.
 void SphereContactLoop::preSave(SphereContactLoop&)
 {
+	// The scene's engines are written before its bodies: the held tools are saved in the collider
+	// (Body.bounded true), so that the file loaded with other engines (the generic path, engines given by
+	// hand) meets them; this engine holds them again at its next step (holdToolsAgain), and a loaded one
+	// at its first.
+	if (!heldTools.empty()) {
+		const shared_ptr<Scene>& current = Omega::instance().getScene();
+		for (Body::id_t id : heldTools)
+			if (const auto& b = Body::byId(id, current)) b->setBounded(true);
+		toolsBoundForSave = true;
+	}
 	savedPairs.clear();
 	savedRecords.clear();
 	savedSeparated.clear();

@@ -138,6 +138,26 @@ void SphereContactLoop::setUpTools(int mask)
 	toolCount = int(tools.size());
 }
 
+// After O.save (preSave put the held tools back in the collider for the file): out of it again. The
+// collider has run since, so it may have listed potential pairs of a tool with particles: they leave the
+// container (the contacts themselves are this engine's pairs).
+void SphereContactLoop::holdToolsAgain()
+{
+	toolsBoundForSave = false;
+	bool changed      = false;
+	for (size_t t = 0; t < tools.size(); ++t) {
+		const shared_ptr<Body>& b = (*scene->bodies)[localIds[nParticles + t]];
+		if (b && b->isBounded()) {
+			b->setBounded(false);
+			b->bound.reset();
+			changed = true;
+		}
+	}
+	if (!changed) return;
+	if (collider) collider->invalidatePersistentData(); // a full sort at the collider's next step
+	removeParticlePairs();
+}
+
 void SphereContactLoop::releaseTools()
 {
 	// their contacts (and the particles') into the container, for the engines that come next; a loaded scene

@@ -217,17 +217,24 @@ def _particle_state():
 
 def test_save_and_load_with_tools_continue_identically():
     """O.saveTmp mid-run with contacts on the die's facets and punches, O.loadTmp: the loaded scene's
-    loop takes its tools back (they were saved out of the collider) and continues bit for bit."""
+    loop takes its tools back (they were saved in the collider) at its first step and continues bit for
+    bit; the running scene's loop takes them out of the collider again at its next step too."""
     from yade import O
     tools = small_die("own")
     runner.run_steps(300)
     assert len(tool_contacts(tools)) > 5
     O.saveTmp("tools")
-    runner.run_steps(400)
+    assert all(O.bodies[t].bounded for t in tools), "saved in the collider"
+    runner.run_steps(1)
+    assert all(not O.bodies[t].bounded for t in tools)
+    runner.run_steps(399)
     straight = (_particle_state(), tool_loads(tools))
     O.loadTmp("tools")
+    assert all(O.bodies[t].bounded for t in tools)
+    runner.run_steps(1)
     assert all(not O.bodies[t].bounded for t in tools)
-    runner.run_steps(400)
+    assert not any(particle_tool_pairs_in_container(tools)), "the collider's pairs of the first step left the container"
+    runner.run_steps(399)
     assert _loop().toolCount == len(tools)
     resumed = (_particle_state(), tool_loads(tools))
     for a, b in zip(straight, resumed):
@@ -235,6 +242,32 @@ def test_save_and_load_with_tools_continue_identically():
             assert_allclose(b, a, rtol=0, atol=1e-12 * np.abs(a).max())
         else:
             np.testing.assert_array_equal(b, a)
+
+
+def particle_tool_pairs_in_container(tools):
+    """(tool, particle) interactions in the container itself (not asking the loop)."""
+    held = set(tools)
+    return [(I.id1, I.id2) for I in interactions_view.unsynced_interactions() if I.id1 in held or I.id2 in held]
+
+
+def test_a_saved_scene_given_generic_engines_by_hand_meets_its_tools():
+    """A scene saved while the loop held the die's tools, loaded and given the generic path's engines by
+    hand (O.engines = ..., not engines.replace_engines): its tools are in the collider (saved there), so
+    the particles keep meeting the die wall and the punches: the same run as on the loop, to rounding.
+    Until session 19 the file kept them out of the collider: new contacts with them never formed."""
+    from yade import O
+    tools = small_die("own")
+    runner.run_steps(300)
+    O.saveTmp("by_hand")
+    runner.run_steps(400)
+    on_loop = (_particle_state(), tool_loads(tools))
+    O.loadTmp("by_hand")
+    O.engines = engines.standard_engines(contact_loop="generic")
+    runner.run_steps(400)
+    generic = (_particle_state(), tool_loads(tools))
+    assert sum(1 for t in tools for I in O.interactions.withBody(t) if I.isReal) > 5
+    for a, b in zip(on_loop, generic):
+        assert_allclose(b, a, rtol=0, atol=1e-9 * np.abs(a).max())
 
 
 def test_replace_engines_gives_the_tools_back_with_their_contacts():
