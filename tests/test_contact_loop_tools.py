@@ -250,44 +250,51 @@ def particle_tool_pairs_in_container(tools):
     return [(I.id1, I.id2) for I in interactions_view.unsynced_interactions() if I.id1 in held or I.id2 in held]
 
 
+def _continued_after_a_switch(switch, steps):
+    """The small die on the loop for 300 steps, saved (O.saveTmp), run ``steps`` more; loaded again,
+    ``switch(tools)`` (to the generic path), run ``steps``: the two continuations agree to 1e-9 of each
+    quantity's scale. Returns the tools."""
+    from yade import O
+    tools = small_die("own")
+    runner.run_steps(300)
+    O.saveTmp("switch")
+    runner.run_steps(steps)
+    on_loop = (_particle_state(), tool_loads(tools))
+    O.loadTmp("switch")
+    switch(tools)
+    runner.run_steps(steps)
+    generic = (_particle_state(), tool_loads(tools))
+    for a, b in zip(on_loop, generic):
+        assert_allclose(b, a, rtol=0, atol=1e-9 * np.abs(a).max())
+    return tools
+
+
 def test_a_saved_scene_given_generic_engines_by_hand_meets_its_tools():
     """A scene saved while the loop held the die's tools, loaded and given the generic path's engines by
     hand (O.engines = ..., not engines.replace_engines): its tools are in the collider (saved there), so
     the particles keep meeting the die wall and the punches: the same run as on the loop, to rounding.
     Until session 19 the file kept them out of the collider: new contacts with them never formed."""
     from yade import O
-    tools = small_die("own")
-    runner.run_steps(300)
-    O.saveTmp("by_hand")
-    runner.run_steps(400)
-    on_loop = (_particle_state(), tool_loads(tools))
-    O.loadTmp("by_hand")
-    O.engines = engines.standard_engines(contact_loop="generic")
-    runner.run_steps(400)
-    generic = (_particle_state(), tool_loads(tools))
+
+    def by_hand(tools):
+        O.engines = engines.standard_engines(contact_loop="generic")
+
+    tools = _continued_after_a_switch(by_hand, 400)
     assert sum(1 for t in tools for I in O.interactions.withBody(t) if I.isReal) > 5
-    for a, b in zip(on_loop, generic):
-        assert_allclose(b, a, rtol=0, atol=1e-9 * np.abs(a).max())
 
 
 def test_replace_engines_gives_the_tools_back_with_their_contacts():
     """engines.replace_engines from the loop to the generic path: the tools are in the collider again, their
     contacts in the container continue there (the same run as on the loop, to rounding)."""
     from yade import O
-    tools = small_die("own")
-    runner.run_steps(300)
-    O.saveTmp("swap")
-    runner.run_steps(200)
-    on_loop = (_particle_state(), tool_loads(tools))
-    O.loadTmp("swap")
-    live = len(tool_contacts(tools))
-    engines.replace_engines(engines.standard_engines(contact_loop="generic"))
-    assert all(O.bodies[t].bounded for t in tools)
-    assert sum(1 for t in tools for I in interactions_view.unsynced_interactions().withBody(t) if I.isReal) == live > 5
-    runner.run_steps(200)
-    generic = (_particle_state(), tool_loads(tools))
-    for a, b in zip(on_loop, generic):
-        assert_allclose(b, a, rtol=0, atol=1e-9 * np.abs(a).max())
+
+    def replace(tools):
+        live = len(tool_contacts(tools))
+        engines.replace_engines(engines.standard_engines(contact_loop="generic"))
+        assert all(O.bodies[t].bounded for t in tools)
+        assert sum(1 for t in tools for I in interactions_view.unsynced_interactions().withBody(t) if I.isReal) == live > 5
+
+    _continued_after_a_switch(replace, 200)
 
 
 def test_a_tool_that_meets_another_sphere_stays_on_the_generic_path():
