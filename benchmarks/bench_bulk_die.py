@@ -30,13 +30,28 @@ STATE = output.out_root() / "bench_bulk_die" / f"dense_N{b.nParticles}_{b.densit
 
 def make_state():
     die3d.pressed(p, b.density)
+    # saved on the generic path: the file then holds no SphereContactLoop, whose saved attributes change
+    # with the plugin (a state saved by session 16's loop could not be read by session 19's: MemoryError)
+    engines.replace_engines(engines.standard_engines(contact_loop="generic"))
     STATE.parent.mkdir(parents=True, exist_ok=True)
     O.save(str(STATE))
 
 
+def load_state():
+    """The saved state, remade first if this build cannot read it (saved by an older one)."""
+    try:
+        O.load(str(STATE))
+    except Exception as e:  # a misread archive: boost raises what it meets (MemoryError, an archive error)
+        print(f"bench_bulk_die: {STATE} cannot be read by this build ({type(e).__name__}: {e}): made again", flush=True)
+        make_state()
+        O.load(str(STATE))
+    engines.replace_engines(engines.standard_engines(contact_loop="own"))
+
+
 def prepare(mode):
-    """The saved state in the current scene with the option set to ``mode``, warmed up by 50 steps."""
-    O.load(str(STATE))
+    """The saved state in the current scene with the option set to ``mode``, on our contact loop, warmed
+    up by 50 steps."""
+    load_state()
     for m in O.materials:
         if hasattr(m, "highDensity"):
             m.highDensity = mode
