@@ -54,8 +54,8 @@ const SphereContactLoop* SphereContactLoop::of(const Scene& scene)
 }
 
 // ------------------------------------------------------------------ per step
-// The particles' state, read through each Body: in threads for a large scene, as the step's serial part
-// it was the larger share of what kept two threads from 1.8x (each read is a cache miss on a Body and its State).
+// The particles' state, read through each Body (mostly cache misses on the Body and its State): in
+// threads for a large scene, since it was the largest serial part of the step.
 bool SphereContactLoop::gather()
 {
 	if (scene->bodies->size() != bodiesSeen) return false;
