@@ -40,8 +40,8 @@ namespace {
 #endif
 	}
 
-	//! Threads for a loop of n items: one per ``perThread`` items, at most the available ones (a small
-	//! scene runs on one: a parallel region costs more than its work there).
+	//! Threads for a loop of n items: 1 + n / perThread, at most the available ones (below perThread items
+	//! one thread: a parallel region costs more than its work there).
 	int threadsFor(size_t n, size_t perThread) { return std::max(1, std::min(threadCount(), int(n / perThread) + 1)); }
 
 } // namespace

@@ -41,6 +41,15 @@ namespace {
 		return out;
 	}
 
+	//! A held tool leaves the collider: no Bound, so no potential pairs. True if it was in it.
+	bool takeOutOfCollider(Body& b)
+	{
+		if (!b.isBounded()) return false;
+		b.setBounded(false);
+		b.bound.reset();
+		return true;
+	}
+
 	const InteractionLoop* interactionLoopOf(const Scene& scene)
 	{
 		for (const auto& e : scene.engines)
@@ -124,11 +133,7 @@ void SphereContactLoop::setUpTools(int mask)
 		localRefs.push_back(b);
 		tools.push_back(t);
 		heldTools.push_back(b->id);
-		if (b->isBounded()) {
-			b->setBounded(false);
-			b->bound.reset();
-			changed = true;
-		}
+		changed = takeOutOfCollider(*b) || changed;
 	}
 	for (Body::id_t id : held)
 		if (id < (Body::id_t)localOf.size() && localOf[id] < 0 && Body::byId(id, scene))
@@ -147,11 +152,7 @@ void SphereContactLoop::holdToolsAgain()
 	bool changed      = false;
 	for (size_t t = 0; t < tools.size(); ++t) {
 		const shared_ptr<Body>& b = (*scene->bodies)[localIds[nParticles + t]];
-		if (b && b->isBounded()) {
-			b->setBounded(false);
-			b->bound.reset();
-			changed = true;
-		}
+		if (b) changed = takeOutOfCollider(*b) || changed;
 	}
 	if (!changed) return;
 	if (collider) collider->invalidatePersistentData(); // a full sort at the collider's next step

@@ -141,7 +141,7 @@ def test_a_large_box_gathers_in_threads_and_reports_where_its_step_goes():
     """1331 spheres in the box (enough for the loop to gather their state in threads in the 2-thread
     re-run), 40 steps with O.timingEnabled: the trajectory is the generic path's (1e-12 of each
     quantity's scale; 1e-9 with 2 threads), and the loop's timingDeltas name the parts of its step, each
-    timed once per step."""
+    timed (a time above zero) once per step."""
     from yade import O
     steps = 40
     box_scene("generic", n_side=11)
@@ -157,7 +157,7 @@ def test_a_large_box_gathers_in_threads_and_reports_where_its_step_goes():
     loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
     parts = {label: (t, n) for label, t, n in loop.timingDeltas.data}
     assert list(parts) == ["gather", "neighbour list", "contacts", "body forces"]
-    assert all(n == steps and t >= 0 for t, n in parts.values()), parts
+    assert all(n == steps and t > 0 for t, n in parts.values()), parts
 
 
 @pytest.mark.slow
