@@ -61,14 +61,20 @@ void BulkResponse::updateParticles()
 		if (!m) continue;
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		const Real              R = bodyRadius[id];
-		// a new body, or another body under a reused id: a fresh state (after O.load the owner is re-bound)
-		const bool replaced = bound[id] && (owner[id].expired() || ownerBody[id] != b.get()); // erased or another body
+		// a new body, or another body under a reused id: a fresh state (after O.load the owner is re-bound).
+		// The same body is the one at owner's address while owner has not expired (a new body can take a
+		// dead one's address). Under owner's own control block (which our weak pointer keeps allocated,
+		// so that no other body can have it) it has not: known without reading the block, whose count
+		// (expired()) read for every body was a cache miss per body, a sixth of this engine's time in the die.
+		const bool sameBlock = !owner[id].owner_before(b) && !b.owner_before(owner[id]);
+		const bool sameOwner = ownerBody[id] == b.get() && (sameBlock || !owner[id].expired());
+		const bool replaced  = bound[id] && !sameOwner; // erased or another body
 		if (!(apparentRadius[id] > 0) || replaced || apparentRadius[id] < R) {
 			apparentRadius[id]  = R;
 			activated[id]       = 0;
 			referenceVolume[id] = 0;
 		}
-		if (!bound[id] || owner[id].expired() || ownerBody[id] != b.get()) {
+		if (!bound[id] || !sameOwner) {
 			owner[id]     = b;
 			ownerBody[id] = b.get();
 		}

@@ -30,13 +30,14 @@ namespace {
 	struct BulkMaterialOf {
 		const Material*                 key   = nullptr;
 		const ElastoPlasticAdhesiveMat* value = nullptr;
-		const ElastoPlasticAdhesiveMat* operator()(const Body& b)
+		const ElastoPlasticAdhesiveMat* operator()(const Body& b) { return asSphere(b) ? of(b.material.get()) : nullptr; }
+		//! The same for a sphere's material.
+		const ElastoPlasticAdhesiveMat* of(const Material* material)
 		{
-			if (!asSphere(b)) return nullptr;
-			if (b.material.get() != key) {
-				key       = b.material.get();
+			if (material != key) {
+				key           = material;
 				const auto* m = dynamic_cast<const ElastoPlasticAdhesiveMat*>(key);
-				value     = (m && m->highDensity == "bulk") ? m : nullptr;
+				value         = (m && m->highDensity == "bulk") ? m : nullptr;
 			}
 			return value;
 		}
@@ -59,8 +60,20 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 	// per body once (not per contact side): its bulk material (nullptr: none) and its sphere radius
 	bodyMaterial.assign(nb, nullptr);
 	bodyRadius.assign(nb, 0);
-	BulkMaterialOf bulkMaterial;
+	// SphereContactLoop's particles as its gather read them this step (spheres; their Body, Shape and
+	// Material read again here were a fifth of this engine's time in the die), the other bodies from their Body
+	BulkMaterialOf           bulkMaterial;
+	const SphereContactLoop* gathered = SphereContactLoop::of(*scene);
+	if (gathered && !gathered->gatheredIn(scene->iter)) gathered = nullptr;
 	for (size_t id = 0; id < nb; ++id) {
+		if (gathered) {
+			const int l = gathered->particleIndex(Body::id_t(id));
+			if (l >= 0) {
+				bodyMaterial[id] = bulkMaterial.of(gathered->gatheredMaterial(l));
+				bodyRadius[id]   = gathered->particleRadius(l);
+				continue;
+			}
+		}
 		const shared_ptr<Body>& b = (*scene->bodies)[id];
 		if (!b) continue;
 		bodyMaterial[id] = bulkMaterial(*b);

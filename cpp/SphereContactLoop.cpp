@@ -76,8 +76,11 @@ bool SphereContactLoop::gather()
 		pos[i]         = s.pos;
 		vel[i]         = s.vel;
 		angVel[i]      = s.angVel;
+		material[i]    = b->material.get();
 	}
-	return same && gatherTools();
+	if (!(same && gatherTools())) return false;
+	gatheredAt = scene->iter;
+	return true;
 }
 
 bool SphereContactLoop::needsRebuild() const

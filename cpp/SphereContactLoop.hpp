@@ -119,6 +119,18 @@ public:
 		return k;
 	}
 	Body::id_t                    bodyId(int local) const { return localIds[local]; }
+	//! The local index of particle id, or -1 if body id is not a particle of this engine.
+	int particleIndex(Body::id_t id) const
+	{
+		if (id < 0 || size_t(id) >= localOf.size()) return -1;
+		const int l = localOf[id];
+		return l >= 0 && size_t(l) < nParticles ? l : -1;
+	}
+	//! A particle's material as gathered in step iter (its Body was read then: BulkResponse, after this
+	//! engine in the same step, takes it and the radius from here instead of reading every Body again).
+	const Material* gatheredMaterial(int local) const { return material[local]; }
+	//! Whether this step's gather (particles' state, radius and material) was in step iter.
+	bool gatheredIn(long iter) const { return ready && gatheredAt == iter; }
 	//! A particle's radius; a tool's is infinite (a flat body, as the Ip2 takes it)
 	Real particleRadius(int local) const { return size_t(local) < nParticles ? radius[local] : std::numeric_limits<Real>::infinity(); }
 	bool isTool(int local) const { return size_t(local) >= nParticles; }
@@ -215,6 +227,8 @@ private:
 	std::vector<Real>         radius;
 	std::vector<Vector3r>     posAtBuild;
 	std::vector<Vector3r>     pos, vel, angVel;
+	std::vector<const Material*> material; // gathered at each step
+	long                      gatheredAt = -1; // the step of the last complete gather
 	size_t                    nParticles = 0;
 	//! A tool: its kind, shape, its placement gathered at each step and at the last build (SphereContactLoopTools.cpp).
 	struct Tool {

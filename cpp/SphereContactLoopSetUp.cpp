@@ -134,6 +134,8 @@ void SphereContactLoop::setUp()
 	pos.resize(nParticles);
 	vel.resize(nParticles);
 	angVel.resize(nParticles);
+	material.assign(nParticles, nullptr);
+	gatheredAt = -1; // until a complete gather
 	setUpTools(mask); // the tools follow the particles in localIds
 	// a scene saved by this engine: its saved state is restoreSaved's, and the particle pairs in the
 	// container are the contacts read before the save (SphereContactLoopMirror.cpp): they only leave it

@@ -378,3 +378,22 @@ def test_a_material_switched_between_steps_keeps_the_loop_record_right():
     assert max(bulk_recorded) > 0
     _assert_same_forces(recorded, walked)
     _assert_same_forces(bulk_recorded, bulk_walked)
+
+
+@pytest.mark.parametrize("contact_loop", ["generic", "own"])
+def test_a_new_body_under_a_confined_body_id_starts_afresh(contact_loop):
+    """A confined particle erased and a new sphere inserted under its id (O.bodies.insertAtId): the new
+    body gets a fresh state (its own radius as apparent radius, not confined), while the other confined
+    particle keeps its state."""
+    from yade import O, utils
+    _, (a, b) = _impact(contact_loop=contact_loop)
+    eng = _bulk_engine()
+    runner.run_steps(6000)
+    assert eng.activated[a] and eng.activated[b]
+    rho_b = eng.apparentRadius[b]
+    O.bodies.erase(a)
+    new = utils.sphere((0, 0, 40 * R), 0.8 * R, material=next(m for m in O.materials if m.label == "al"))
+    assert O.bodies.insertAtId(new, a) == a
+    O.step()
+    assert eng.apparentRadius[a] == pytest.approx(0.8 * R, rel=1e-12) and not eng.activated[a]
+    assert eng.activated[b] and eng.apparentRadius[b] == rho_b
