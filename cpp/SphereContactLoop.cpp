@@ -44,6 +44,14 @@ namespace {
 	//! one thread: a parallel region costs more than its work there).
 	int threadsFor(size_t n, size_t perThread) { return std::max(1, std::min(threadCount(), int(n / perThread) + 1)); }
 
+	//! Ask for the cache lines of a pair's record (read and written by its step).
+	template <class Record> inline void fetchRecord(const Record& r)
+	{
+		const char* p = reinterpret_cast<const char*>(&r);
+		for (size_t o = 0; o < sizeof(Record); o += 64)
+			__builtin_prefetch(p + o, 1);
+	}
+
 } // namespace
 
 const SphereContactLoop* SphereContactLoop::of(const Scene& scene)
@@ -268,8 +276,12 @@ void SphereContactLoop::action()
 		s.bulkOut = recordBulk ? &bulkEntries[t] : nullptr;
 		if (s.bulkOut) s.bulkOut->clear();
 		// contiguous blocks of the Morton-ordered pairs: each thread a region of the packing; then of the tool pairs
-		for (long k = nSphere * t / nThreads, k1 = nSphere * (t + 1) / nThreads; k < k1; ++k)
+		const long ahead = std::max(0, prefetchDistance);
+		for (long k = nSphere * t / nThreads, k1 = nSphere * (t + 1) / nThreads; k < k1; ++k) {
+			// the record of a contact a few pairs ahead (its first touch was 15 % of lawStep's samples)
+			if (ahead > 0 && k + ahead < k1 && pairList[k + ahead].active) fetchRecord(pairRecords[k + ahead]);
 			stepParticlePair(size_t(k), s);
+		}
 		for (long k = nTool * t / nThreads, k1 = nTool * (t + 1) / nThreads; k < k1; ++k)
 			stepToolPair(size_t(nSphere + k), s);
 		sums[t] = s;
