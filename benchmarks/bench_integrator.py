@@ -13,7 +13,6 @@ import json
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import yade_ext
@@ -43,13 +42,9 @@ walls = {False: [], True: []}
 for block in range(2 * b.blocks):
     base = block % 2 == 1
     integrator.baseCode = base
-    O.timingEnabled = True
-    integrator.execTime = 0
-    t0 = time.perf_counter()
-    runner.run_steps(b.steps)
-    walls[base].append((time.perf_counter() - t0) / b.steps)
-    times[base].append(integrator.execTime * 1e-9 / b.steps)
-    O.timingEnabled = False
+    wall, (t,) = runner.timed_steps(b.steps, [integrator])
+    walls[base].append(wall)
+    times[base].append(t)
     if integrator.fallbackBecause != ("baseCode" if base else ""):
         sys.exit(f"block {block}: integrated by the base for another reason: {integrator.fallbackBecause!r}")
 N = len(meta["ids"])

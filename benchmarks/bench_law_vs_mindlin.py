@@ -11,7 +11,6 @@ timed ``repeats`` times, alternating, after a warm-up; the best time per step of
 Prints the measurements and the ratio ours / YADE's (goal <= 1.05). Not a test: numbers only.
 """
 import math
-import time
 
 from yade import O, utils
 from yade.wrapper import FrictMat
@@ -66,14 +65,10 @@ for r in range(p.repeats):
         build(law)
         O.dt = dt
         runner.run_steps(200)
-        O.timingEnabled = True
         loop = [e for e in O.engines if e.__class__.__name__ == "InteractionLoop"][0]
-        loop.execTime = 0
-        t0 = time.perf_counter()
-        runner.run_steps(p.steps)
-        results[law].append((time.perf_counter() - t0) / p.steps)
-        loop_time[law].append(loop.execTime * 1e-9 / p.steps)
-        O.timingEnabled = False
+        wall, (t,) = runner.timed_steps(p.steps, [loop])
+        results[law].append(wall)
+        loop_time[law].append(t)
         contacts = sum(1 for i in O.interactions if i.isReal)
         print(f"  repeat {r} {law:8s}: {results[law][-1] * 1e6:8.2f} µs/step, {contacts} contacts at the end")
 best = {k: min(v) for k, v in results.items()}

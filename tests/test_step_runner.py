@@ -70,3 +70,15 @@ def test_refused_while_the_simulation_thread_runs():
     i = O.iter
     runner.run_steps(10)
     assert O.iter == i + 10
+
+
+def test_timed_steps_runs_the_steps_and_times_the_engines_within_them():
+    """runner.timed_steps (the benchmarks' timer): the same steps as run_steps, bit for bit, and each
+    engine's time a part of the wall-clock time; the timing is switched off afterwards."""
+    from yade import O
+    ours, e_ours = _collision_state(lambda n: runner.timed_steps(n, list(O.engines)))
+    theirs, e_theirs = _collision_state(runner.run_steps)
+    assert ours == theirs and e_ours == e_theirs
+    wall, per_engine = runner.timed_steps(2000, list(O.engines))
+    assert not O.timingEnabled
+    assert all(t >= 0 for t in per_engine) and 0 < sum(per_engine) <= wall

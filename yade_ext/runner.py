@@ -21,6 +21,22 @@ def run_steps(n):
         ElastoPlasticAdhesiveFaultCheck.takeRaised()  # it was raised (or there was none)
 
 
+def timed_steps(n, engines=()):
+    """Run ``n`` steps (run_steps) with O.timingEnabled; returns the wall-clock seconds per step and the
+    seconds per step of each engine in ``engines`` (their Engine.execTime over these steps). For benchmarks."""
+    from yade import O
+    O.timingEnabled = True
+    for e in engines:
+        e.execTime = 0
+    t0 = time.perf_counter()
+    try:
+        run_steps(n)
+    finally:
+        O.timingEnabled = False
+    wall = (time.perf_counter() - t0) / n
+    return wall, [e.execTime * 1e-9 / n for e in engines]
+
+
 def run_until_event(max_time, event, linger, chunk=2000, energies=None):
     """Run O until ``max_time`` [s], or until ``linger`` [s] after ``event()`` first returned True
     (checked after each chunk of ``chunk`` steps). ``energies`` (a recorders.EnergySeries) is sampled
