@@ -3,6 +3,8 @@ benefit too"): the Paper A chain (100 Al particles, 2 contacts each) and Paper D
 particles, 6 contacts each), each built twice, with contactLoop='generic' and 'own',
 and warmed up by ``warmup`` steps (the shock under way), then taking turns of ``steps`` steps from that
 state (O.loadTmp before each turn) ``rounds`` times, 1 thread, energy tracking on (as the scenarios run).
+A third path runs ours with NewtonIntegrator's own code (``StandaloneNewtonIntegrator.baseCode``): the
+integrator's share.
 
     bin/yade -n -j1 -x benchmarks/bench_loop_chain_hex.py [steps=2000] [rounds=11] [warmup=2000]
 
@@ -15,11 +17,12 @@ import time
 import types
 
 from yade import O
-from yade_ext import params, runner
+from yade_ext import engines, params, runner
 from yade_ext.scenarios import assembly2d, chain
 
 b = params.read_params(dict(steps=2000, rounds=11, warmup=2000))
 LOOPS = ("generic", "own")
+INTEGRATOR_BASE = "own, NewtonIntegrator's code"
 SCENES = {
     "chain (Paper A, 100 particles)": (chain.build, chain.DEFAULTS, {}),
     "hex (Paper D, 992 particles)": (assembly2d.build, assembly2d.DEFAULTS, {}),
@@ -40,18 +43,23 @@ for name, (build, defaults, overrides) in SCENES.items():
         runner.run_steps(b.warmup)
         n[loop] = particles()
         O.saveTmp(loop)
-    times = {loop: [] for loop in LOOPS}
+    # the third path: ours with NewtonIntegrator's own code (StandaloneNewtonIntegrator.baseCode), to see the integrator's share
+    paths = {"generic": ("generic", False), "own": ("own", False), INTEGRATOR_BASE: ("own", True)}
+    times = {path: [] for path in paths}
     for r in range(b.rounds):
-        for loop in (LOOPS if r % 2 == 0 else LOOPS[::-1]):
+        for path in (list(paths) if r % 2 == 0 else list(paths)[::-1]):
+            loop, base_code = paths[path]
             O.loadTmp(loop)
+            next(e for e in O.engines if e.label == engines.INTEGRATOR_LABEL).baseCode = base_code
             t0 = time.perf_counter()
             runner.run_steps(b.steps)
-            times[loop].append((time.perf_counter() - t0) / b.steps * 1e6)
-    ratios = [g / o for g, o in zip(times["generic"], times["own"])]
-    q = statistics.quantiles(ratios, n=4)
+            times[path].append((time.perf_counter() - t0) / b.steps * 1e6)
     print(f"bench_loop_chain_hex: {name}, {b.rounds} rounds of {b.steps} steps per path taking turns, 1 thread")
-    for loop in LOOPS:
-        med = statistics.median(times[loop])
-        print(f"  {loop:8s}: median {med:8.1f} us/step = {med / n[loop]:.3f} us/particle-step")
-    print(f"  generic / own = {statistics.median(ratios):.3f} (median of the rounds; quartiles {q[0]:.3f} / {q[2]:.3f})",
-          flush=True)
+    for path, (loop, _) in paths.items():
+        med = statistics.median(times[path])
+        print(f"  {path:8s}: median {med:8.1f} us/step = {med / n[loop]:.3f} us/particle-step")
+    for slower, faster in (("generic", "own"), (INTEGRATOR_BASE, "own")):
+        ratios = [g / o for g, o in zip(times[slower], times[faster])]
+        q = statistics.quantiles(ratios, n=4)
+        print(f"  {slower} / {faster} = {statistics.median(ratios):.3f} (median of the rounds; quartiles {q[0]:.3f} / {q[2]:.3f})",
+              flush=True)
