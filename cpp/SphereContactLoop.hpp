@@ -126,8 +126,9 @@ public:
 		const int l = localOf[id];
 		return l >= 0 && size_t(l) < nParticles ? l : -1;
 	}
-	//! A particle's material as gathered in step iter (its Body was read then: BulkResponse, after this
-	//! engine in the same step, takes it and the radius from here instead of reading every Body again).
+	//! A particle's material as this engine's last gather read it (gatheredIn says in which step; the
+	//! Body was read then: BulkResponse, after this engine in the same step, takes it and the radius from
+	//! here instead of reading every Body again).
 	const Material* gatheredMaterial(int local) const { return material[local]; }
 	//! Whether this step's gather (particles' state, radius and material) was in step iter.
 	bool gatheredIn(long iter) const { return ready && gatheredAt == iter; }
