@@ -53,16 +53,10 @@ def timed(mode):
     for m in O.materials:
         m.highDensity = mode
     runner.run_steps(50)  # the bulk state is made (apparent radii grow) before the clock starts
-    O.timingEnabled = True
-    for e in O.engines:
-        e.execTime = 0
-    t = time.perf_counter()
-    runner.run_steps(b.steps)
-    wall = time.perf_counter() - t
-    per_engine = {e.__class__.__name__: e.execTime / 1e9 / b.steps * 1e6 for e in O.engines}
+    wall, times = runner.timed_steps(b.steps, list(O.engines))
+    per_engine = {e.__class__.__name__: t * 1e6 for e, t in zip(O.engines, times)}
     bulk = next(e for e in O.engines if e.label == engines.BULK_LABEL)
-    O.timingEnabled = False
-    return wall / b.steps * 1e6, per_engine, bulk.nActivated
+    return wall * 1e6, per_engine, bulk.nActivated
 
 
 best = {}

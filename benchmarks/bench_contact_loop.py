@@ -78,15 +78,9 @@ def contacts(loop):
 
 
 def timed(steps):
-    O.timingEnabled = True
-    for e in O.engines:
-        e.execTime = 0
-    t0 = time.perf_counter()
-    runner.run_steps(steps)
-    wall = (time.perf_counter() - t0) / steps
-    prof = {e.__class__.__name__: e.execTime * 1e-9 / steps for e in O.engines if e.execTime > 0.01 * wall * steps * 1e9}
-    O.timingEnabled = False
-    return wall, prof
+    """(wall seconds per step, {engine: seconds per step} of the engines above 1 % of the step)."""
+    wall, per_engine = runner.timed_steps(steps, list(O.engines))
+    return wall, {e.__class__.__name__: t for e, t in zip(O.engines, per_engine) if t > 0.01 * wall}
 
 
 def liggghts_frozen(meta, steps):

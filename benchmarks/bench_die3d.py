@@ -66,15 +66,8 @@ def calibration():
 
 def profile(steps):
     """(wall seconds per step, {engine: seconds per step}) over the next ``steps`` steps."""
-    O.timingEnabled = True
-    for e in O.engines:
-        e.execTime = 0
-    t0 = time.perf_counter()
-    runner.run_steps(steps)
-    wall = (time.perf_counter() - t0) / steps
-    prof = {f"{i}:{e.__class__.__name__}": e.execTime * 1e-9 / steps for i, e in enumerate(O.engines)}
-    O.timingEnabled = False
-    return wall, prof
+    wall, per_engine = runner.timed_steps(steps, list(O.engines))
+    return wall, {f"{i}:{e.__class__.__name__}": t for i, (e, t) in enumerate(zip(O.engines, per_engine))}
 
 
 def real_contacts():
