@@ -3,8 +3,8 @@ benefit too"): the Paper A chain (100 Al particles, 2 contacts each) and Paper D
 particles, 6 contacts each), each built twice, with contactLoop='generic' and 'own',
 and warmed up by ``warmup`` steps (the shock under way), then taking turns of ``steps`` steps from that
 state (O.loadTmp before each turn) ``rounds`` times, 1 thread, energy tracking on (as the scenarios run).
-A third path runs ours with NewtonIntegrator's own code (``StandaloneNewtonIntegrator.baseCode``): the
-integrator's share.
+A third path runs ours with NewtonIntegrator's reads ahead off (``prefetchDistance`` 0,
+tools/yade-patches/0004).
 
     bin/yade -n -j1 -x benchmarks/bench_loop_chain_hex.py [steps=2000] [rounds=11] [warmup=2000]
 
@@ -22,7 +22,7 @@ from yade_ext.scenarios import assembly2d, chain
 
 b = params.read_params(dict(steps=2000, rounds=11, warmup=2000))
 LOOPS = ("generic", "own")
-INTEGRATOR_BASE = "own, NewtonIntegrator's code"
+INTEGRATOR_BASE = "own, no reads ahead"
 SCENES = {
     "chain (Paper A, 100 particles)": (chain.build, chain.DEFAULTS, {}),
     "hex (Paper D, 992 particles)": (assembly2d.build, assembly2d.DEFAULTS, {}),
@@ -43,14 +43,15 @@ for name, (build, defaults, overrides) in SCENES.items():
         runner.run_steps(b.warmup)
         n[loop] = particles()
         O.saveTmp(loop)
-    # the third path: ours with NewtonIntegrator's own code (StandaloneNewtonIntegrator.baseCode), to see the integrator's share
-    paths = {"generic": ("generic", False), "own": ("own", False), INTEGRATOR_BASE: ("own", True)}
+    # the third path: ours with the integrator's reads ahead off (patch 0004's NewtonIntegrator.prefetchDistance 0)
+    paths = {"generic": ("generic", None), "own": ("own", None), INTEGRATOR_BASE: ("own", 0)}
     times = {path: [] for path in paths}
     for r in range(b.rounds):
         for path in (list(paths) if r % 2 == 0 else list(paths)[::-1]):
-            loop, base_code = paths[path]
+            loop, distance = paths[path]
             O.loadTmp(loop)
-            next(e for e in O.engines if e.label == engines.INTEGRATOR_LABEL).baseCode = base_code
+            if distance is not None:  # (prefetchDistance is not saved: loadTmp restores the default)
+                next(e for e in O.engines if e.label == engines.INTEGRATOR_LABEL).prefetchDistance = distance
             t0 = time.perf_counter()
             runner.run_steps(b.steps)
             times[path].append((time.perf_counter() - t0) / b.steps * 1e6)

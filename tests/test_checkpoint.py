@@ -221,6 +221,18 @@ def test_an_interrupted_write_leaves_the_previous_checkpoint(tmp_path, monkeypat
     assert state == {"step": 1} and meta["params"] == {"a": 1}
 
 
+def test_a_checkpoint_this_code_cannot_load_is_not_resumed(tmp_path):
+    """A scene file O.load refuses (here: not a scene; in practice one naming a class of another version,
+    such as session 20's StandaloneNewtonIntegrator): a warning that says why, and the run starts anew."""
+    from yade import O, utils
+    O.bodies.append(utils.sphere((0, 0, 0), 1e-3))
+    cp = ckpt.Checkpoint("s", "d", {"a": 1}, 1.0, root=tmp_path)
+    cp.save({"step": 1})
+    (cp.path / ckpt.SCENE_FILE).write_bytes(b"not a scene")
+    with pytest.warns(RuntimeWarning, match="cannot be loaded by this code.*not resumed"):
+        assert cp.load() is None
+
+
 def test_a_failed_write_warns_and_the_run_goes_on(tmp_path, monkeypatch):
     """Disk full while writing a checkpoint (O.save fails): a warning, no half-written directory, the
     previous checkpoint kept, and the run finishes with the results of a run without checkpoints

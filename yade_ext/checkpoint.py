@@ -175,8 +175,9 @@ class Checkpoint:
 
     def load(self):
         """Load the checkpoint's scene into O and return (state, meta); None if there is no usable
-        checkpoint (none; or, with a warning, one of another format or other parameters: the key
-        makes the last a hash collision). The run then starts anew and its first checkpoint
+        checkpoint (none; or, with a warning, one of another format or other parameters, the key
+        making the last a hash collision, or one this code cannot load, e.g. its scene names a class
+        of another version). The run then starts anew and its first checkpoint
         replaces the unusable one."""
         import warnings
         from yade import O
@@ -187,9 +188,14 @@ class Checkpoint:
             warnings.warn(f"checkpoint: {self.path} is of format {meta.get('format')} (this is {FORMAT_VERSION}) or of other "
                           "parameters: not resumed, the run starts anew", RuntimeWarning)
             return None
-        with open(self.path / STATE_FILE, "rb") as f:
-            state = pickle.load(f)
-        O.load(str(self.path / SCENE_FILE))
+        try:
+            with open(self.path / STATE_FILE, "rb") as f:
+                state = pickle.load(f)
+            O.load(str(self.path / SCENE_FILE))
+        except Exception as e:  # e.g. written by a version with a class this one no longer has
+            warnings.warn(f"checkpoint: {self.path} cannot be loaded by this code ({type(e).__name__}: {e}): not resumed, "
+                          "the run starts anew", RuntimeWarning)
+            return None
         self.t_last = time.perf_counter()
         return state, meta
 

@@ -14,9 +14,8 @@
                                (cpp/BulkResponse.hpp; does nothing without such a material)
     ElastoPlasticAdhesiveFaultCheck   turns a fault found inside the loop into an exception
     [extra engines: recorders, loading-element controllers...]
-    StandaloneNewtonIntegrator NewtonIntegrator's arithmetic bit for bit, reading each body's memory ahead
-                               (cpp/StandaloneNewtonIntegrator.hpp); damping 0 (YADE's default 0.2 would
-                               damp the shock), no gravity
+    NewtonIntegrator           damping 0 (YADE's default 0.2 would damp the shock), no gravity; it reads
+                               each body's memory ahead (tools/yade-patches/0004)
 
 A StabilityCheck (the time step against the contacts that exist) can be placed between the
 interaction loop and the fault check (``stability_check``).
@@ -92,7 +91,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     SphereContactLoop, O.interactions still lists every contact (yade_ext/interactions_view.py)."""
     from yade.wrapper import (Bo1_Box_Aabb, Bo1_Facet_Aabb, Bo1_FlatAnnulus_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb,
                               ElastoPlasticAdhesiveFaultCheck, ForceResetter, InsertionSortCollider, InteractionLoop,
-                              StandaloneNewtonIntegrator)
+                              NewtonIntegrator)
     if not damping >= 0:
         raise ValueError(f"damping={damping} must be >= 0")
     if contact_loop not in CONTACT_LOOPS:
@@ -132,8 +131,7 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     ]
     engines += list(extra)
     if integrator:
-        # a NewtonIntegrator (the same trajectories to the last bit) that waits less for memory
-        engines.append(StandaloneNewtonIntegrator(damping=damping, gravity=tuple(gravity), label=INTEGRATOR_LABEL))
+        engines.append(NewtonIntegrator(damping=damping, gravity=tuple(gravity), label=INTEGRATOR_LABEL))
     return engines
 
 
