@@ -17,15 +17,22 @@ from fresh loads of that state, alternating the two paths ``repeats`` times, bes
    no integration: ``fix nve/sphere`` left out, so nothing moves and its neighbour list is built once)
    in the same worker; LIGGGHTS's elastic Hertz on these overlaps is not our law, but both compute every
    contact of the same packing every step;
-3. the **memory-bandwidth floor** of our contact loop: the bytes it touches per contact-step (the pair
+3. **relaxing**: the punch stopped, the particles free, energy tracking off: the packing relaxes from
+   its load, both codes integrating it (LIGGGHTS with ``fix nve/sphere``, rebuilding its neighbour
+   list as it needs): the like-for-like comparison of a whole step, which the frozen one is not (there
+   our step still runs NewtonIntegrator over the blocked bodies, LIGGGHTS integrates nothing);
+4. the **memory-bandwidth floor** of our contact loop: the bytes it touches per contact-step (the pair
    and its record, both bodies' gathered state, the force buffers) times the contacts, over this
    machine's copy bandwidth (numpy, 256 MB); printed beside the measured step.
 
-Prints the ratios (generic / ours, ours / LIGGGHTS per particle-step; 2 threads / 1 thread); not a test.
+Each LIGGGHTS run follows one of ours at once, and ours / LIGGGHTS is the median of those adjacent pairs
+(this host's speed changes by up to 2x from one minute to the next, so runs minutes apart compare
+nothing). Prints the ratios (generic / ours, ours / LIGGGHTS per particle-step; 2 threads / 1 thread); not a test.
 Say what else ran on the machine when you quote its numbers.
 """
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -60,12 +67,16 @@ def make_state():
                                     fill_top=h["fill_top"], radius=p.radius, die_radius=p.dieRadius * p.radius)))
 
 
-def load(loop, moving, meta):
+KINDS = ("moving", "frozen", "relaxing")
+
+
+def load(loop, kind, meta):
     O.load(str(STATE))
     engines.replace_engines(engines.standard_engines(contact_loop=loop))
+    moving = kind == "moving"
     O.bodies[meta["upper"]].state.vel = (0, 0, -1.0 if moving else 0.0)
     O.trackEnergy = moving
-    if not moving:
+    if kind == "frozen":
         for i in meta["ids"]:
             s = O.bodies[i].state
             s.blockedDOFs, s.vel, s.angVel = "xyzXYZ", (0, 0, 0), (0, 0, 0)
@@ -83,8 +94,9 @@ def timed(steps):
     return wall, {e.__class__.__name__: t for e, t in zip(O.engines, per_engine) if t > 0.01 * wall}
 
 
-def liggghts_frozen(meta, steps):
-    """Seconds per step of LIGGGHTS computing the contact forces of the saved packing (not moving)."""
+def liggghts_time(meta, steps, integrate):
+    """Seconds per step of LIGGGHTS computing the contact forces of the saved packing, not moving
+    (``integrate`` False) or relaxing from it (True)."""
     if not liggghts.available():
         return None
     pos = [O.bodies[i].state.pos for i in meta["ids"]]
@@ -93,7 +105,7 @@ def liggghts_frozen(meta, steps):
         O.bodies[meta["upper"]].state.pos[2] - O.bodies[meta["upper"]].shape.extents[2]
     R, r_die = meta["radius"], meta["die_radius"]
     with tempfile.TemporaryDirectory() as tmp:
-        liggghts.write_input(tmp, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R), integrate=False,
+        liggghts.write_input(tmp, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R), integrate=integrate,
                              warmup=100, title="bench_contact_loop")
         return liggghts.loop_time(tmp, steps, len(rad), "bench_contact_loop")[0]
 
@@ -113,19 +125,24 @@ def bandwidth():
 def worker():
     meta = json.loads(META.read_text())
     out = dict(threads=O.numThreads, n=len(meta["ids"]), density=meta["density"])
-    for kind in ("moving", "frozen"):
-        best = {}
+    peer = O.numThreads == 1 and liggghts.available()
+    for kind in KINDS:
+        best, pairs = {}, []
         for _ in range(b.repeats):
             for loop in ("generic", "own"):
-                load(loop, kind == "moving", meta)
+                load(loop, kind, meta)
                 runner.run_steps(100)
                 wall, prof = timed(b.steps)
                 if loop not in best or wall < best[loop]["s"]:
                     best[loop] = dict(s=wall, profile=prof, contacts=contacts(loop))
+                if loop == "own" and peer and kind != "moving":
+                    # LIGGGHTS right after ours, from the same packing: this host's speed changes by up to 2x
+                    # between minutes, so only runs next to each other are compared
+                    pairs.append((wall, liggghts_time(meta, b.steps, integrate=kind == "relaxing")))
         out[kind] = best
+        if pairs:
+            out[f"liggghts_{kind}"] = pairs
     if O.numThreads == 1:
-        load("generic", False, meta)
-        out["liggghts_frozen_s"] = min(liggghts_frozen(meta, b.steps) or float("nan") for _ in range(b.repeats))
         out["bandwidth_Bps"] = bandwidth()
     print("BENCH " + json.dumps(out))
 
@@ -150,17 +167,21 @@ def main():
         results[n] = res = json.loads(lines[-1][6:])
         N = res["n"]
         print(f"{n} thread(s), {N} particles at relative density {res['density']:.3f}, {b.steps} steps, best of {b.repeats}:")
-        for kind in ("moving", "frozen"):
+        for kind in KINDS:
             g, o = res[kind]["generic"], res[kind]["own"]
             print(f"  {kind:6s}: generic {g['s'] * 1e6:8.1f} µs/step ({g['s'] / N * 1e6:.3f} µs per particle-step, {g['contacts']} contacts), "
                   f"ours {o['s'] * 1e6:8.1f} µs/step ({o['s'] / N * 1e6:.3f}, {o['contacts']} contacts): generic / ours {g['s'] / o['s']:.2f}")
             for name, v in o["profile"].items():
                 print(f"          ours: {name:32s} {v * 1e6:8.1f} µs/step")
-        if "liggghts_frozen_s" in res:
-            lf = res["liggghts_frozen_s"]
+        if "liggghts_frozen" in res:
+            for kind in ("frozen", "relaxing"):
+                pairs = res[f"liggghts_{kind}"]
+                ratios = sorted(o / lg for o, lg in pairs)
+                print(f"  LIGGGHTS 3.8 {kind:8s}: " + ", ".join(f"{lg * 1e6:.0f}" for _, lg in pairs) + " µs/step, each right after ours ("
+                      + ", ".join(f"{o * 1e6:.0f}" for o, _ in pairs) + f"): ours / LIGGGHTS {statistics.median(ratios):.2f} "
+                      f"(median; {ratios[0]:.2f}-{ratios[-1]:.2f}; goal <= 1.5)")
+        if "bandwidth_Bps" in res:
             o = res["frozen"]["own"]
-            print(f"  LIGGGHTS 3.8 frozen: {lf * 1e6:8.1f} µs/step ({lf / N * 1e6:.3f} µs per particle-step): ours / LIGGGHTS "
-                  f"{o['s'] / lf:.2f} (goal <= 1.5)")
             # per contact-step: the pair (24 B) and its record (248 B: R0 and a material-pair index, the
             # law's variables, normal, contact point, bulk force; 328 B with the whole pair constants, before
             # session 11), two bodies' gathered state (3 x 72 B) read, and the force buffers of both bodies (2 x 48 B) read and written; per particle-step the
@@ -170,7 +191,7 @@ def main():
             print(f"  memory-bandwidth floor of our loop: {floor * 1e6:.1f} µs/step ({res['bandwidth_Bps'] / 1e9:.1f} GB/s copy bandwidth; "
                   f"{per_contact} B per contact-step, {per_particle} B per particle-step) against {o['s'] * 1e6:.1f} µs measured (frozen)")
     if 1 in results and 2 in results:
-        for kind in ("moving", "frozen"):
+        for kind in KINDS:
             print(f"  2 threads / 1 thread, ours {kind}: {results[1][kind]['own']['s'] / results[2][kind]['own']['s']:.2f}x faster "
                   f"(goal >= 1.8); generic {results[1][kind]['generic']['s'] / results[2][kind]['generic']['s']:.2f}x")
 
