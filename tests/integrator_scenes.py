@@ -6,9 +6,8 @@ terms); the integrator's class and settings are the caller's, so that the same s
 NewtonIntegrator."""
 import numpy as np
 
+from scenes import R
 from yade_ext import engines, materials, timestep
-
-R = 50e-6
 
 #: NewtonIntegrator's settings the box of spheres is run with (300 steps each)
 BOX_SETTINGS = {
@@ -24,23 +23,33 @@ def _states(O):
     return np.array([list(b.state.pos) + list(b.state.vel) + list(b.state.angVel) + list(b.state.ori) for b in O.bodies if b])
 
 
-def box_of_spheres(n_side=4, seed=3, erased=()):
-    """n_side^3 aluminium spheres (adhesion, friction) with random velocities and spins, overlapping so
-    that they touch from the first step, in a box of walls, a kinematic box pressing from above and
-    turning; some spheres with blocked DOFs, one undamped, one outside mask 1. ``erased``: indices of
-    spheres taken out again (their slots in O.bodies stay empty)."""
-    from yade import O, utils
+def box_start(n_side=4, seed=3):
+    """The box's random part: each sphere's radius, velocity and spin (n_side^3 rows of 7). The stored
+    reference keeps them (a numpy of another version may draw other numbers from the same seed)."""
     rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n_side**3):
+        radius = R * (0.9 + 0.1 * rng.random())
+        rows.append([radius, *rng.normal(0, 2.0, 3), *rng.normal(0, 1e4, 3)])
+    return np.array(rows)
+
+
+def box_of_spheres(start, erased=()):
+    """n_side^3 aluminium spheres (adhesion, friction) with the radii, velocities and spins of ``start``
+    (box_start), overlapping so that they touch from the first step, in a box of walls, a kinematic box
+    pressing from above and turning; some spheres with blocked DOFs, one undamped, one outside mask 1.
+    ``erased``: indices of spheres taken out again (their slots in O.bodies stay empty)."""
+    from yade import O, utils
+    n_side = round(len(start) ** (1 / 3))
+    assert n_side**3 == len(start), len(start)
     mat = materials.aluminium(adhesion=True, friction=True)
     O.materials.append(mat)
     ids = []
-    for i in range(n_side):
-        for j in range(n_side):
-            for k in range(n_side):
-                b = utils.sphere((1.95 * R * i, 1.95 * R * j, 1.95 * R * k), R * (0.9 + 0.1 * rng.random()), material=mat)
-                b.state.vel = tuple(rng.normal(0, 2.0, 3))
-                b.state.angVel = tuple(rng.normal(0, 1e4, 3))
-                ids.append(O.bodies.append(b))
+    for n, (i, j, k) in enumerate(np.ndindex(n_side, n_side, n_side)):
+        b = utils.sphere((1.95 * R * i, 1.95 * R * j, 1.95 * R * k), start[n, 0], material=mat)
+        b.state.vel = tuple(start[n, 1:4])
+        b.state.angVel = tuple(start[n, 4:7])
+        ids.append(O.bodies.append(b))
     O.bodies[ids[1]].state.blockedDOFs = "x"
     O.bodies[ids[2]].state.blockedDOFs = "XYZ"
     O.bodies[ids[3]].state.blockedDOFs = "yzX"
@@ -58,13 +67,13 @@ def box_of_spheres(n_side=4, seed=3, erased=()):
     return ids
 
 
-def run_box(integrator_class, settings, steps=BOX_STEPS, erased=(), **extra):
-    """The box of spheres on the standard engines, its integrator replaced by ``integrator_class(**settings,
-    **extra)``, for ``steps`` steps of 0.2 of the critical step, energy tracking on. (states, energies,
-    real contacts)."""
+def run_box(integrator_class, settings, start, steps=BOX_STEPS, erased=(), **extra):
+    """The box of spheres from ``start`` on the standard engines, its integrator replaced by
+    ``integrator_class(**settings, **extra)``, for ``steps`` steps of 0.2 of the critical step, energy
+    tracking on. (states, energies, real contacts)."""
     from yade import O
     O.reset()
-    box_of_spheres(erased=erased)
+    box_of_spheres(start, erased=erased)
     eng = engines.standard_engines()
     eng[-1] = integrator_class(label=engines.INTEGRATOR_LABEL, **settings, **extra)
     O.engines = eng

@@ -31,9 +31,17 @@ def _reference(name):
     return states, json.loads((REFERENCE / "newton_integrator.json").read_text())["energies"][name]
 
 
+def _start():
+    """The box's stored radii, velocities and spins (not drawn again: another numpy may draw others)."""
+    with np.load(REFERENCE / "newton_integrator.npz") as z:
+        return z["box:start"]
+
+
 def _assert_same(states, energies, ref_states, ref_energies):
     """Within 1e-9 of each quantity's scale: on one thread and this machine the bits are the same, but
-    another processor's libm, or two threads' sums of the contact forces, round differently."""
+    another processor's libm, or two threads' sums of the contact forces, round differently. Measured:
+    every seventh sphere's position moved by one ulp gives at most 4e-14 of the scale after the 300
+    steps, so the box is not chaotic enough over them to carry a last bit to 1e-9 (session 21)."""
     assert energies.keys() == ref_energies.keys()
     assert states.shape == ref_states.shape
     for col in range(0, 12, 3):  # pos, vel, angVel, then the quaternion's first three (its fourth below)
@@ -47,7 +55,7 @@ def _assert_same(states, energies, ref_states, ref_energies):
 @pytest.mark.parametrize("name", list(sc.BOX_SETTINGS))
 def test_box_of_spheres_as_before_the_patch(name):
     from yade.wrapper import NewtonIntegrator
-    states, energies, contacts = sc.run_box(NewtonIntegrator, sc.BOX_SETTINGS[name])
+    states, energies, contacts = sc.run_box(NewtonIntegrator, sc.BOX_SETTINGS[name], _start())
     ref_states, ref_energies = _reference(f"box:{name}")
     assert np.abs(ref_states[:, 3:6]).max() > 0.1 and contacts > 10  # the bodies move and touch
     _assert_same(states, energies, ref_states, ref_energies)
@@ -66,8 +74,8 @@ def test_prefetch_distance_changes_no_bit(distance):
     distance as for the default (8), with erased spheres leaving empty slots (a request must skip them)."""
     from yade.wrapper import NewtonIntegrator
     settings = sc.BOX_SETTINGS["damped-gravity"]
-    base, base_energy, _ = sc.run_box(NewtonIntegrator, settings, steps=100, erased=(7, 8, 30))
-    other, other_energy, _ = sc.run_box(NewtonIntegrator, settings, steps=100, erased=(7, 8, 30), prefetchDistance=distance)
+    base, base_energy, _ = sc.run_box(NewtonIntegrator, settings, _start(), steps=100, erased=(7, 8, 30))
+    other, other_energy, _ = sc.run_box(NewtonIntegrator, settings, _start(), steps=100, erased=(7, 8, 30), prefetchDistance=distance)
     if scenes.TWO_THREAD_RUN:  # the contact forces' sums differ from run to run with two threads
         assert_allclose(other, base, rtol=1e-9, atol=1e-12 * np.abs(base).max())
         return
@@ -81,7 +89,7 @@ def test_kinetic_energy_term_is_the_sum_over_the_bodies():
     the velocities before it (the patch adds the terms by their index: a wrong one would show)."""
     from yade import O
     from yade.wrapper import NewtonIntegrator
-    sc.run_box(NewtonIntegrator, dict(damping=0.0), steps=50)
+    sc.run_box(NewtonIntegrator, dict(damping=0.0), _start(), steps=50)
     mask = O.engines[-1].mask
     e = sum(0.5 * b.state.mass * b.state.vel.squaredNorm()
             + 0.5 * sum(i * w * w for i, w in zip(b.state.inertia, b.state.angVel))

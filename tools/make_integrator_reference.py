@@ -21,9 +21,9 @@ from yade.wrapper import NewtonIntegrator  # noqa: E402
 
 if O.numThreads != 1:
     raise SystemExit("make_integrator_reference: run with one thread (bin/yade -j1)")
-arrays, energies = {}, {}
+arrays, energies = {"box:start": sc.box_start()}, {}
 for name, settings in sc.BOX_SETTINGS.items():
-    arrays[f"box:{name}"], energies[f"box:{name}"], _ = sc.run_box(NewtonIntegrator, settings)
+    arrays[f"box:{name}"], energies[f"box:{name}"], _ = sc.run_box(NewtonIntegrator, settings, arrays["box:start"])
 for name in sc.OTHER_SCENES:
     arrays[name], energies[name] = sc.run_other(name, NewtonIntegrator)
 patches = sorted(p.name for p in (ROOT / "tools" / "yade-patches").glob("*.patch"))
@@ -33,5 +33,5 @@ out.mkdir(parents=True, exist_ok=True)
 np.savez(out / "newton_integrator.npz", **arrays)
 (out / "newton_integrator.json").write_text(json.dumps(dict(
     energies=energies, made_by="tools/make_integrator_reference.sh", commit=commit, yade_patches=patches,
-    note="every body's pos, vel, angVel, ori (the .npz, one array per scene) and the energy terms after the run"), indent=1, sort_keys=True) + "\n")
-print(f"make_integrator_reference: {len(arrays)} scenes stored in {out} (commit {commit}, patches {patches})")
+    note="every body's pos, vel, angVel, ori (the .npz, one array per scene) and the energy terms after the run; box:start: the box's radius, velocity and spin per sphere, from which it starts"), indent=1, sort_keys=True) + "\n")
+print(f"make_integrator_reference: {len(arrays) - 1} scenes stored in {out} (commit {commit}, patches {patches})")
