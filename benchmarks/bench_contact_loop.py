@@ -37,49 +37,20 @@ import subprocess
 import sys
 import tempfile
 import time
-import types
 from pathlib import Path
 
 import numpy as np
 
 import yade_ext
 from yade import O
-from yade_ext import engines, output, params, runner
+from yade_ext import dense_state, params, runner
 from yade_ext.peers import liggghts
-from yade_ext.scenarios import die3d
 
 ROOT = Path(yade_ext.__file__).resolve().parent.parent
 SCRIPT = ROOT / "benchmarks" / "bench_contact_loop.py"
 b = params.read_params(dict(nParticles=3000, density=0.72, steps=1000, repeats=2, threads="1,2", worker=0))
-p = types.SimpleNamespace(**dict(die3d.DEFAULTS, nParticles=b.nParticles, quiet=True, vtkSnapshots=False, punchSpeed=10.0, unload=False,
-                                 contactLoop="generic"))  # the state is made on the generic path: every contact in O.interactions
-# keyed by size and density only: any dense packing of the die serves (a change of the fill's code
-# need not remake it: making it takes the fill and the pressing, most of an hour on this machine)
-STATE = output.out_root() / "bench_contact_loop" / f"dense_N{b.nParticles}_{b.density}.yade.bz2"
-META = STATE.with_suffix(".json")
-
-
-def make_state():
-    h, c = die3d.pressed(p, b.density)
-    STATE.parent.mkdir(parents=True, exist_ok=True)
-    O.save(str(STATE))
-    META.write_text(json.dumps(dict(density=c.density(), upper=h["upper"]["flat"], lower=h["lower"]["flat"], ids=[int(i) for i in h["ids"]],
-                                    fill_top=h["fill_top"], radius=p.radius, die_radius=p.dieRadius * p.radius)))
-
-
-KINDS = ("moving", "frozen", "relaxing")
-
-
-def load(loop, kind, meta):
-    O.load(str(STATE))
-    engines.replace_engines(engines.standard_engines(contact_loop=loop))
-    moving = kind == "moving"
-    O.bodies[meta["upper"]].state.vel = (0, 0, -1.0 if moving else 0.0)
-    O.trackEnergy = moving
-    if kind == "frozen":
-        for i in meta["ids"]:
-            s = O.bodies[i].state
-            s.blockedDOFs, s.vel, s.angVel = "xyzXYZ", (0, 0, 0), (0, 0, 0)
+META = dense_state.paths(b.nParticles, b.density)[1]
+KINDS = dense_state.KINDS
 
 
 def contacts(loop):
@@ -130,7 +101,7 @@ def worker():
         best, pairs = {}, []
         for _ in range(b.repeats):
             for loop in ("generic", "own"):
-                load(loop, kind, meta)
+                dense_state.load(b.nParticles, b.density, kind, contact_loop=loop)
                 runner.run_steps(100)
                 wall, prof = timed(b.steps)
                 if loop not in best or wall < best[loop]["s"]:
@@ -148,14 +119,7 @@ def worker():
 
 
 def main():
-    if not META.is_file():
-        print(f"making the dense state ({b.nParticles} particles to D = {b.density}, generic path, not timed) ...", flush=True)
-        t0 = time.perf_counter()
-        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-j1", "-x", str(SCRIPT), "worker=-1", f"nParticles={b.nParticles}",
-                            f"density={b.density}"], capture_output=True, text=True)
-        if r.returncode != 0 or not META.is_file():
-            sys.exit(f"making the dense state failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
-        print(f"  made in {time.perf_counter() - t0:.0f} s")
+    dense_state.ensure(b.nParticles, b.density, "bench_contact_loop")
     results = {}
     for n in [int(x) for x in str(b.threads).split(",")]:
         r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", f"-j{n}", "-x", str(SCRIPT), "worker=1", f"nParticles={b.nParticles}",
@@ -197,7 +161,7 @@ def main():
 
 
 if b.worker == -1:
-    make_state()
+    dense_state.make(b.nParticles, b.density)
 elif b.worker:
     worker()
 else:

@@ -10,30 +10,15 @@ differ by 30 % from run to run, while blocks in one process differ by a few %). 
 change, the energy terms added by index, is in both. Prints the integrator's µs per step of every
 block, the medians and their ratio, and the whole step's. Not a test; say what else ran on the machine.
 """
-import json
 import statistics
-import subprocess
 import sys
-from pathlib import Path
 
-import yade_ext
 from yade import O
-from yade_ext import engines, output, params, runner
+from yade_ext import dense_state, params, runner
 
-ROOT = Path(yade_ext.__file__).resolve().parent.parent
 b = params.read_params(dict(nParticles=3000, density=0.72, steps=200, blocks=8))
-STATE = output.out_root() / "bench_contact_loop" / f"dense_N{b.nParticles}_{b.density}.yade.bz2"
-META = STATE.with_suffix(".json")
-
-if not META.is_file():
-    print("making the dense state with bench_contact_loop.py (not timed) ...", flush=True)
-    subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-j1", "-x", str(ROOT / "benchmarks" / "bench_contact_loop.py"), "worker=-1",
-                    f"nParticles={b.nParticles}", f"density={b.density}"], check=True)
-meta = json.loads(META.read_text())
-O.load(str(STATE))
-engines.replace_engines(engines.standard_engines(contact_loop="own"))
-O.bodies[meta["upper"]].state.vel = (0, 0, -1.0)
-O.trackEnergy = True
+meta = dense_state.ensure(b.nParticles, b.density, "bench_integrator")
+dense_state.load(b.nParticles, b.density, "moving")
 integrator = O.engines[-1]
 if not hasattr(integrator, "prefetchDistance"):
     sys.exit(f"the standard engines end with {integrator.__class__.__name__}, without prefetchDistance (patch 0004)")

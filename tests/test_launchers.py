@@ -76,3 +76,18 @@ def test_this_pytest_process_has_the_policy_it_shows():
         assert os.environ["OMP_WAIT_POLICY"] == "passive"
     else:
         assert os.environ.get("OMP_WAIT_POLICY") == started_with.get("OMP_WAIT_POLICY")
+
+
+def test_bin_yade_runs_under_the_wrapper_it_is_given(tmp_path):
+    """YADE_EXT_WRAPPER (a profiler's or debugger's command line, e.g. benchmarks/bench_instructions.py's
+    valgrind) is put in front of YADE's interpreter, split into words: here ``env`` with a variable,
+    which the script must then see; without it the variable is not there."""
+    script = tmp_path / "probe.py"
+    script.write_text('import os\nprint("PROBE " + str(os.environ.get("YADE_EXT_PROBE")))\n')
+    for wrapper, expected in (("env YADE_EXT_PROBE=wrapped", "wrapped"), ("", "None")):
+        env = dict(os.environ, YADE_EXT_WRAPPER=wrapper)
+        env.pop("YADE_EXT_PROBE", None)
+        r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-x", str(script)], env=env, capture_output=True, text=True, timeout=120,
+                           stdin=subprocess.DEVNULL)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert [ln for ln in r.stdout.splitlines() if ln.startswith("PROBE ")][-1] == f"PROBE {expected}"
