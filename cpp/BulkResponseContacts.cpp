@@ -116,8 +116,10 @@ void BulkResponse::gather(Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdh
 				auto& r         = records[k];
 				r.bulkForce     = 0;
 				r.bulkStiffness = 0;
-				if (pairs[k].active && pairs[k].valid)
-					addContact(nullptr, long(k), pairs[k].id1, pairs[k].id2, r.v.overlap, r.v.contactRadius, r.normal, pointOfPair(k));
+				if (pairs[k].active && pairs[k].valid) {
+					const auto v = loop->variables(k);
+					addContact(nullptr, long(k), pairs[k].id1, pairs[k].id2, v.overlap, v.contactRadius, r.normal, pointOfPair(k));
+				}
 			}
 		}
 	}

@@ -56,6 +56,37 @@ namespace epa {
 		return kept;
 	}
 
+	//! The step's normal outputs in v (overlap, contact radius, branch, the force and its parts, kn) from the
+	//! normal response r at overlap h.
+	template <class R, class Vars> inline void storeNormalOutputs(const PairConstants<R>& k, Vars& v, const NormalResponse<R>& r, R h)
+	{
+		v.overlap               = h;
+		v.contactRadius         = r.radius;
+		v.branch                = int(r.branch);
+		v.normalForceNoAdhesion = r.forceNoAdhesion;
+		v.adhesionForce         = r.adhesion;
+		switch (r.branch) { // tangent stiffness dFcrit/dh of the active branch
+			case Branch::Elastic: v.kn = R(1.5) * r.forceNoAdhesion / h; break;
+			case Branch::Plastic: v.kn = k.plasticStiff; break;
+			case Branch::Unloading: v.kn = 2 * k.Estar * r.radius; break;
+			default: v.kn = 0;
+		}
+		v.normalForce = r.force;
+	}
+
+	/*! The normal outputs of the last step of a contact whose carried variables are v (what a store of the
+	    history alone, SphereContactLoop's records, gives back to readers): the normal response at that step's
+	    overlap (v.prevOverlap, which every closing step sets to its h) with the history the step left. It is
+	    the step's own response to the bit: a step that loaded plastically (or first yielded) left h0 = h, and
+	    the plastic branch at h = h0 computes the same; any other step left the history it used. */
+	template <class R, class V> inline void lastStepOutputs(const PairConstants<R>& k, ContactVariables<R, V>& v)
+	{
+		NormalHistory<R> hist { v.maxOverlap, v.yielded };
+		const R          h = v.prevOverlap;
+		const auto       r = normalResponse(k, hist, h);
+		storeNormalOutputs(k, v, r, h);
+	}
+
 	enum class StepStatus : int { Closed = 0, Opened = 1, NonFiniteForce = 2 };
 
 	//! What a step hands to the energy tracker.
@@ -66,16 +97,18 @@ namespace epa {
 		R elastic { 0 }; // stored now (normal closed form + |Ft|^2 / 2 ks); only when trackElastic
 	};
 
-	/*! Advance one contact by one step. ``FtRotated`` is the previous step's shear force already
+	/*! Advance one contact by one step. ``v``: a ContactVariables, or any type with its members under the
+	    same names (SphereContactLoop's view of its record: the carried ones as references into the record,
+	    the outputs its own). ``FtRotated`` is the previous step's shear force already
 	    carried with the contact's rotation (ScGeom::rotate: normal change and twist); ``du`` the
 	    tangential displacement of the contact points over the step; ``inverseMass()`` (only called
 	    by the 'sliding' model) the pair's 1/m_eff for a tangential impulse. Writes v and e; returns
 	    Opened when the surfaces are apart (h < 0 and not keepSeparated: no force, the caller drops
 	    the contact and keeps its history), NonFiniteForce when the normal force is not finite. */
-	template <class R, class V, class InverseMass>
+	template <class R, class V, class Vars, class InverseMass>
 	inline StepStatus advanceContact(
 	        const PairConstants<R>& k,
-	        ContactVariables<R, V>& v,
+	        Vars&                   v,
 	        StepEnergies<R>&        e,
 	        R                       h,
 	        V                       FtRotated,
@@ -135,18 +168,7 @@ namespace epa {
 			e.plastic            = dissip - v.plasticDissipation;
 			v.plasticDissipation = dissip;
 		}
-		v.overlap               = h;
-		v.contactRadius         = r.radius;
-		v.branch                = int(r.branch);
-		v.normalForceNoAdhesion = r.forceNoAdhesion;
-		v.adhesionForce         = r.adhesion;
-		switch (r.branch) { // tangent stiffness dFcrit/dh of the active branch
-			case Branch::Elastic: v.kn = R(1.5) * r.forceNoAdhesion / h; break;
-			case Branch::Plastic: v.kn = k.plasticStiff; break;
-			case Branch::Unloading: v.kn = 2 * k.Estar * r.radius; break;
-			default: v.kn = 0;
-		}
-		v.normalForce = r.force;
+		storeNormalOutputs(k, v, r, h);
 
 		e.adhesion = adhesionIncrement(r.adhesion);
 		v.adhesionWork += e.adhesion;

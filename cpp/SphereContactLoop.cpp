@@ -44,6 +44,25 @@ namespace {
 	//! one thread: a parallel region costs more than its work there).
 	int threadsFor(size_t n, size_t perThread) { return std::max(1, std::min(threadCount(), int(n / perThread) + 1)); }
 
+	/*! epa::advanceContact's variables on a record: the carried ones are the record's own (references: the
+	    step reads and writes them in place, nothing is copied in or out), the step's outputs live here, are
+	    read by lawStep and dropped (variables() recomputes them for readers). */
+	struct RecordStep {
+		Vector3r& shearForce;
+		Real&     ks;
+		bool&     yielded;
+		Real &    maxOverlap, &maxContactRadius, &residualOverlap, &plasticDissipation, &adhesionWork, &frictionDissipation, &prevOverlap,
+		        &prevAdhesionForce, &elasticEnergy;
+		Real overlap = 0, contactRadius = 0;
+		int  branch                = 0;
+		Real normalForceNoAdhesion = 0, adhesionForce = 0, kn = 0, normalForce = 0;
+	};
+	inline RecordStep stepOn(SphereContactLoop::Record& r)
+	{
+		return RecordStep { r.shearForce,         r.ks,          r.yielded,           r.maxOverlap,        r.maxContactRadius, r.residualOverlap,
+			            r.plasticDissipation, r.adhesionWork, r.frictionDissipation, r.prevOverlap,       r.prevAdhesionForce, r.elasticEnergy };
+	}
+
 	//! Ask for the cache lines of a pair's record (read and written by its step).
 	template <class Record> inline void fetchRecord(const Record& r)
 	{
@@ -100,6 +119,53 @@ bool SphereContactLoop::needsRebuild() const
 	return toolsMoved();
 }
 
+// ------------------------------------------------------------------ the records
+SphereContactLoop::Variables SphereContactLoop::Record::carried() const
+{
+	Variables v;
+	v.shearForce          = shearForce;
+	v.ks                  = ks;
+	v.yielded             = yielded;
+	v.maxOverlap          = maxOverlap;
+	v.maxContactRadius    = maxContactRadius;
+	v.residualOverlap     = residualOverlap;
+	v.plasticDissipation  = plasticDissipation;
+	v.adhesionWork        = adhesionWork;
+	v.frictionDissipation = frictionDissipation;
+	v.prevOverlap         = prevOverlap;
+	v.prevAdhesionForce   = prevAdhesionForce;
+	v.elasticEnergy       = elasticEnergy;
+	v.overlap             = prevOverlap;
+	return v;
+}
+
+void SphereContactLoop::Record::carry(const Variables& v)
+{
+	shearForce          = v.shearForce;
+	ks                  = v.ks;
+	yielded             = v.yielded;
+	maxOverlap          = v.maxOverlap;
+	maxContactRadius    = v.maxContactRadius;
+	residualOverlap     = v.residualOverlap;
+	plasticDissipation  = v.plasticDissipation;
+	adhesionWork        = v.adhesionWork;
+	frictionDissipation = v.frictionDissipation;
+	prevOverlap         = v.prevOverlap;
+	prevAdhesionForce   = v.prevAdhesionForce;
+	elasticEnergy       = v.elasticEnergy;
+}
+
+SphereContactLoop::Variables SphereContactLoop::variables(size_t k) const
+{
+	const Pair&   p = pairList[k];
+	const Record& r = pairRecords[k];
+	Variables     v = r.carried();
+	if (!p.active || !p.valid || r.materials < 0) return v;
+	epa::lastStepOutputs(pairConstants(r), v);
+	if (p.faulted) v.normalForce = 0; // as lawStep applied it
+	return v;
+}
+
 void SphereContactLoop::energyIds() { epa::lookUpLawEnergySlots(*scene->energy, elasticIx, plasticIx, adhesionIx, frictionIx); }
 
 void SphereContactLoop::newContact(size_t k)
@@ -108,9 +174,10 @@ void SphereContactLoop::newContact(size_t k)
 	Record& r = pairRecords[k];
 	setConstants(k);
 	// a new contact of the pair resumes its history; the rest starts afresh (a new Phys on the generic path)
-	r.v          = p.hasHistory ? epa::keptHistory(r.v) : Variables();
+	r.carry(p.hasHistory ? epa::keptHistory(r.carried()) : Variables());
 	r.bulkForce = r.bulkStiffness = 0; // a new Phys on the generic path
 	p.hasHistory = true;
+	p.faulted    = false;
 }
 
 // ScGeom::precompute's rotation of the contact's frame, then the Law2's work on pair k (its go()).
@@ -139,17 +206,19 @@ void SphereContactLoop::lawStep(size_t k, bool isNew, Real h, const Vector3r& n,
 		std::ostringstream o;
 		o << "ElastoPlasticAdhesive: non-finite overlap h=" << h << " between bodies " << p.id1 << " and " << p.id2 << " at iteration " << scene->iter;
 		ElastoPlasticAdhesiveFaultCheck::report(o.str());
-		r.v.normalForce = 0;
-		r.v.shearForce  = Vector3r::Zero();
+		r.shearForce = Vector3r::Zero();
+		p.faulted    = true;
 		return;
 	}
+	// the step works on the record's carried variables in place; its outputs stay here (variables() recomputes them)
+	RecordStep v = stepOn(r);
 	// the tangential displacement of the contact points over the step (the Law2's contactPointShear)
 	const Vector3r c1 = r.contactPoint - *m.x1;
 	const Vector3r c2 = r.contactPoint - *m.x2;
 	Vector3r       vt = (*m.v2 + m.w2->cross(c2)) - (*m.v1 + m.w1->cross(c1));
 	vt -= n.dot(vt) * n;
 	const Vector3r du = vt * step.dt;
-	Vector3r       FtRotated(r.v.shearForce);
+	Vector3r       FtRotated(v.shearForce);
 	rotateShear(FtRotated, orthonormalAxis, twistAxis);
 	epa::StepEnergies<Real> e;
 	const auto              inverseMass = [&]() {
@@ -158,16 +227,17 @@ void SphereContactLoop::lawStep(size_t k, bool isNew, Real h, const Vector3r& n,
 	};
 	const epa::PairConstants<Real> kc     = pairConstants(r);
 	const epa::StepStatus          status = epa::advanceContact(
-                kc, r.v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, step.dt, step.slidingStopFraction, step.keepSeparated, step.track, inverseMass);
+                kc, v, e, h, FtRotated, du, r.bulkForce, p.frictionModel, step.dt, step.slidingStopFraction, step.keepSeparated, step.track, inverseMass);
 	if (status == epa::StepStatus::NonFiniteForce) {
 		std::ostringstream o;
 		o << "ElastoPlasticAdhesive: non-finite normal force between bodies " << p.id1 << " and " << p.id2 << " (h=" << h << " m) at iteration "
 		  << scene->iter;
 		ElastoPlasticAdhesiveFaultCheck::report(o.str());
-		r.v.normalForce = 0;
-		r.v.shearForce  = Vector3r::Zero();
+		r.shearForce = Vector3r::Zero(); // the history as before the step (advanceContact changed nothing)
+		p.faulted    = true;
 		return;
 	}
+	if (p.faulted) p.faulted = false; // (written only then: the pair list is only read in a step)
 	if (step.track) {
 		if (status == epa::StepStatus::Closed) {
 			s.elastic += e.elastic;
@@ -183,11 +253,11 @@ void SphereContactLoop::lawStep(size_t k, bool isNew, Real h, const Vector3r& n,
 		return;
 	}
 	if (s.bulkOut) { // BulkResponse sets them for the contacts with a bulk side (this step's friction has used them)
-		s.bulkOut->push_back({ long(k), p.id1, p.id2, h, r.v.contactRadius, n });
+		s.bulkOut->push_back({ long(k), p.id1, p.id2, h, v.contactRadius, n });
 		r.bulkForce = r.bulkStiffness = 0;
 	}
 	// LawFunctor::applyForceAtContactPoint, into this thread's buffer
-	const Vector3r f = -(r.v.normalForce * n) - r.v.shearForce;
+	const Vector3r f = -(v.normalForce * n) - v.shearForce;
 	auto&          F = *s.F;
 	auto&          T = *s.T;
 	F[p.a] += f;

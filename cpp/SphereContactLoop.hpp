@@ -35,7 +35,7 @@ class Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive;
     - Neighbour list: pairs of particles closer than r1 + r2 + skin (a cell grid), rebuilt when a
       particle has moved skin/2 since the last build (or a particle was added, erased or resized).
     - Flat arrays in a spatial order: the pair list (local indices, flags) and one record per pair
-      (pair constants, normal, contact point, the law's variables), sorted at each rebuild along a
+      (pair constants, normal, contact point, the law's carried variables), sorted at each rebuild along a
       Morton curve of the pairs' midpoints, ties by body ids: reproducible order and rounding.
     - Each contact step is cpp/ContactStep.hpp's advanceContact, the same function the Law2 calls,
       and the geometry is Ig2_Sphere_Sphere_ScGeom's and ScGeom::precompute/rotate's arithmetic: a
@@ -64,23 +64,37 @@ public:
 		Body::id_t id1, id2; // body ids: id1 < id2 for two particles; a tool's contact: the tool, then the particle (YADE's order)
 		int  a, b;           // local indices: the particles' are [0, nParticles), the tools' after them
 		bool active;     // the surfaces touch (an interaction would be real)
-		bool hasHistory; // the law has processed this pair (its history is in vars)
+		bool hasHistory; // the law has processed this pair (its history is in its record)
 		bool valid;      // pair constants valid (an invalid material: no force, the run stops)
+		bool faulted;    // its last step met a non-finite overlap or force (reported; no force applied)
 		int  frictionModel;
 	};
-	//! The record of a pair: the law's constants and variables, the geometry of the last step.
+	/*! The record of a pair: its constants, what the law carries from one step to the next, the geometry
+	    of the last step. The step's outputs (overlap, contact radius, branch, the normal force and its
+	    parts, kn) are not kept: they are functions of the carried history and the last overlap
+	    (prevOverlap), and variables() recomputes them for the readers with the step's own functions,
+	    to the bit. 184 bytes instead of 248 with them: the step reads and writes every active record. */
 	struct Record {
 		// the pair's constants: its effective radius and, shared by every pair of the same two
 		// materials, the rest (materialConstants; see pairConstants): 16 bytes instead of 96 in the
 		// stream of records the step walks
-		Real                     R0        = 0;  // R0 (2.1) [m]
-		int                      materials = -1; // index in materialConstants
-		Variables                v;
-		Vector3r                 normal { Vector3r::Zero() };
-		Vector3r                 contactPoint { Vector3r::Zero() };
+		Real R0        = 0;  // R0 (2.1) [m]
+		int  materials = -1; // index in materialConstants
+		// epa::ContactVariables' history and energies (yielded here, in the constants' padding)
+		bool     yielded = false;
+		Vector3r shearForce { Vector3r::Zero() };
+		Real     ks = 0, maxOverlap = 0, maxContactRadius = 0, residualOverlap = 0, plasticDissipation = 0, adhesionWork = 0, frictionDissipation = 0,
+		     prevOverlap = 0, prevAdhesionForce = 0, elasticEnergy = 0;
+		Vector3r normal { Vector3r::Zero() };
+		Vector3r contactPoint { Vector3r::Zero() };
 		// the bulk response at this contact (BulkResponse, highDensity='bulk'; of the previous step in the
 		// friction limit): the Phys's bulkForce and bulkStiffness on the generic path
 		Real bulkForce = 0, bulkStiffness = 0;
+
+		//! What the next step starts from: the carried variables, the outputs zero but the overlap (prevOverlap).
+		Variables carried() const;
+		//! Keep what v carries to the next step (its outputs are dropped).
+		void carry(const Variables& v);
 	};
 	//! A pair kept outside the neighbour list, bound to its two bodies: the history of a pair that left
 	//! it (active false), or a contact carried over a change of the particle set or taken from the
@@ -105,6 +119,10 @@ public:
 	// read access for StabilityCheck, StateArrays (between steps or in a serial engine)
 	const std::vector<Pair>&      pairs() const { return pairList; }
 	const std::vector<Record>&    records() const { return pairRecords; }
+	//! Pair k's variables after the last step, as the generic path's Phys holds them: the record's, with the
+	//! step's outputs recomputed (epa::lastStepOutputs) for an active valid pair; an inactive pair's are 0 but
+	//! its overlap (the last one, <= 0) and its history.
+	Variables variables(size_t k) const;
 	//! The pair constants of a record: its material pair's with its R0. The three that depend on R0 are
 	//! epa::derive's expressions with their R0-free factors computed once (the same operations in the
 	//! same order: bit for bit the Ip2's constants).
@@ -179,7 +197,9 @@ public:
 	{
 		for (size_t k = 0; k < pairList.size(); ++k) {
 			const Pair& p = pairList[k];
-			if (p.active || p.hasHistory) f(p.id1, p.id2, pairRecords[k].v, p.active && pairRecords[k].v.branch != 0);
+			if (!p.active && !p.hasHistory) continue;
+			const Variables v = variables(k);
+			f(p.id1, p.id2, v, p.active && v.branch != 0);
 		}
 		for (const auto& q : parked) {
 			if (!isCurrent(q.second)) continue;

@@ -84,10 +84,11 @@ void SphereContactLoop::mirror(size_t k)
 	if (!b1 || !b2 || b1.get() != localBodies[p.a] || b2.get() != localBodies[p.b]) return;
 	if (scene->interactions->found(p.id1, p.id2)) return;
 	const Record&           r = pairRecords[k];
+	const Variables         v = variables(k);
 	shared_ptr<Interaction> I(new Interaction(p.id1, p.id2));
 	ip2->go(b1->material, b2->material, I); // the pair's constants, as on the generic path
 	auto* phys = static_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
-	phys->storeVariables(r.v, r.normal);
+	phys->storeVariables(v, r.normal);
 	// the contact's own Coulomb coefficient (set on it earlier, or the materials' when it started)
 	if (p.valid && r.materials >= 0) phys->tangensOfFrictionAngle = materialConstants[r.materials].k.mu;
 	phys->bulkForce     = r.bulkForce;
@@ -96,7 +97,7 @@ void SphereContactLoop::mirror(size_t k)
 	shared_ptr<ScGeom> geom(new ScGeom());
 	geom->contactPoint     = r.contactPoint;
 	geom->normal           = r.normal;
-	geom->penetrationDepth = r.v.overlap;
+	geom->penetrationDepth = v.overlap;
 	// a tool's: as its Ig2 functor sets it (Ig2_Facet_Sphere_ScGeom: twice the sphere's radius)
 	geom->radius1          = isTool(p.a) ? tools[size_t(p.a) - nParticles].refRadiusFactor * radius[p.b] : radius[p.a];
 	geom->radius2          = radius[p.b];
@@ -155,7 +156,7 @@ boost::python::list SphereContactLoop::separatedHistory()
 		const Pair& p = pairList[k];
 		if (!p.hasHistory || p.active) continue;
 		if (bodies[p.id1].get() != localBodies[p.a] || bodies[p.id2].get() != localBodies[p.b]) continue;
-		add(p.id1, p.id2, pairRecords[k].v);
+		add(p.id1, p.id2, pairRecords[k].carried());
 	}
 	for (const auto& q : parked)
 		if (!q.second.active && isCurrent(q.second)) add(q.second.body1.lock()->id, q.second.body2.lock()->id, q.second.v);

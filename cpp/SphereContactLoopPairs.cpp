@@ -86,7 +86,7 @@ void SphereContactLoop::parkAll()
 		const Pair& p = pairList[k];
 		if (!p.hasHistory) continue;
 		Parked q;
-		q.v            = pairRecords[k].v;
+		q.v            = variables(k);
 		q.normal       = pairRecords[k].normal;
 		q.contactPoint = pairRecords[k].contactPoint;
 		q.active       = p.active;
@@ -130,6 +130,7 @@ void SphereContactLoop::rebuild()
 			p.active = q.active;
 			p.hasHistory = q.hasHistory;
 			p.valid = q.valid;
+			p.faulted = q.faulted;
 			p.frictionModel = q.frictionModel;
 			newPairs.push_back(p);
 			newRecords.push_back(pairRecords[o->second]);
@@ -140,7 +141,7 @@ void SphereContactLoop::rebuild()
 		const auto pk = parked.find(kk);
 		if (pk != parked.end()) {
 			if (isCurrent(pk->second)) {
-				r.v            = pk->second.v;
+				r.carry(pk->second.v);
 				r.normal       = pk->second.normal;
 				r.contactPoint = pk->second.contactPoint;
 				r.bulkForce     = pk->second.bulkForce;
@@ -155,7 +156,7 @@ void SphereContactLoop::rebuild()
 		if (p.active) needConstants.push_back(newPairs.size() - 1);
 	};
 	for (const auto& ab : found)
-		carry(Pair { localIds[ab.first], localIds[ab.second], ab.first, ab.second, false, false, true, 0 });
+		carry(Pair { localIds[ab.first], localIds[ab.second], ab.first, ab.second, false, false, true, false, 0 });
 	const size_t        sphereCount = newPairs.size();
 	std::vector<Pair>   toolPairs;
 	buildToolPairs(toolPairs);
@@ -165,7 +166,7 @@ void SphereContactLoop::rebuild()
 	for (size_t k = 0; k < pairList.size(); ++k) {
 		if (kept[k] || !pairList[k].hasHistory) continue;
 		Parked q;
-		q.v     = pairRecords[k].v;
+		q.v     = pairRecords[k].carried();
 		q.body1 = localRefs[pairList[k].a];
 		q.body2 = localRefs[pairList[k].b];
 		parked[key(pairList[k].id1, pairList[k].id2)] = q;

@@ -92,7 +92,7 @@ void SphereContactLoop::preSave(SphereContactLoop&)
 			savedRecords.push_back(r.contactPoint[d]);
 		savedRecords.push_back(r.bulkForce);
 		savedRecords.push_back(r.bulkStiffness);
-		pack(savedRecords, r.v);
+		pack(savedRecords, variables(k));
 	}
 	for (const auto& q : parked) {
 		if (q.second.active || !isCurrent(q.second)) continue;
@@ -152,13 +152,15 @@ void SphereContactLoop::restoreSaved()
 			r.contactPoint[d] = *q++;
 		r.bulkForce     = *q++;
 		r.bulkStiffness = *q++;
-		q               = unpack(q, r.v);
+		Variables v;
+		q = unpack(q, v); // the saved outputs are the step's, which variables() recomputes
+		r.carry(v);
 		const int a = localIndex(s[0]), b = localIndex(s[1]);
 		if (a < 0 || b < 0) {
 			posAtBuild.clear();
 			continue;
 		}
-		pairList.push_back({ s[0], s[1], a, b, bool(s[2] & 1), bool(s[2] & 2), true, s[3] });
+		pairList.push_back({ s[0], s[1], a, b, bool(s[2] & 1), bool(s[2] & 2), true, false, s[3] });
 		pairRecords.push_back(r);
 		if (pairList.back().active) setConstants(pairList.size() - 1);
 	}
@@ -188,21 +190,22 @@ boost::python::dict SphereContactLoop::contacts() const
 	for (size_t k = 0; k < pairList.size(); ++k) {
 		const Pair& p = pairList[k];
 		if (!p.active) continue;
-		const Record& r = pairRecords[k];
+		const Record&   r = pairRecords[k];
+		const Variables v = variables(k);
 		id1.append(p.id1);
 		id2.append(p.id2);
-		overlap.append(r.v.overlap);
+		overlap.append(v.overlap);
 		normal.append(r.normal);
 		contactPoint.append(r.contactPoint);
-		normalForce.append(Vector3r(r.v.normalForce * r.normal));
-		shearForce.append(r.v.shearForce);
-		contactRadius.append(r.v.contactRadius);
-		branch.append(r.v.branch);
-		yielded.append(r.v.yielded);
-		maxOverlap.append(r.v.maxOverlap);
-		kn.append(r.v.kn);
-		ks.append(r.v.ks);
-		elastic.append(r.v.elasticEnergy);
+		normalForce.append(Vector3r(v.normalForce * r.normal));
+		shearForce.append(v.shearForce);
+		contactRadius.append(v.contactRadius);
+		branch.append(v.branch);
+		yielded.append(v.yielded);
+		maxOverlap.append(v.maxOverlap);
+		kn.append(v.kn);
+		ks.append(v.ks);
+		elastic.append(v.elasticEnergy);
 		bulk.append(r.bulkForce);
 	}
 	py::dict d;

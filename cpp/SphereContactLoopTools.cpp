@@ -248,7 +248,7 @@ void SphereContactLoop::buildToolPairs(std::vector<Pair>& out) const
 		std::sort(near.begin(), near.end());
 		const int toolLocal = int(nParticles + t);
 		for (int i : near)
-			if (toolContact(tool, i, true).depth > -skinUsed) out.push_back({ localIds[toolLocal], localIds[i], toolLocal, i, false, false, true, 0 });
+			if (toolContact(tool, i, true).depth > -skinUsed) out.push_back({ localIds[toolLocal], localIds[i], toolLocal, i, false, false, true, false, 0 });
 	}
 }
 

@@ -74,7 +74,7 @@ Real StabilityCheck::evaluate()
 		const auto& records = loop->records();
 		for (size_t k = 0; k < pairs.size(); ++k) {
 			if (!pairs[k].active || !pairs[k].valid) continue;
-			const auto& v  = records[k].v;
+			const auto  v  = loop->variables(k);
 			const Real  a0 = v.yielded ? v.maxContactRadius : v.contactRadius;
 			const Real  r  = std::min(loop->particleRadius(pairs[k].a), loop->particleRadius(pairs[k].b));
 			consider(*Body::byId(pairs[k].id1, scene), *Body::byId(pairs[k].id2, scene), v.kn, loop->pairConstants(records[k]).Estar, a0, records[k].bulkStiffness, v.overlap, r);

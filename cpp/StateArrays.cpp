@@ -110,7 +110,7 @@ boost::python::tuple StateArrays::contactStats(const std::vector<int>& ids, cons
 		for (size_t k = 0; k < pairs.size(); ++k) {
 			if (!pairs[k].active) continue;
 			const Body::id_t id1 = pairs[k].id1, id2 = pairs[k].id2;
-			const Real       d   = records[k].v.overlap;
+			const Real       d   = records[k].prevOverlap; // the overlap of the last step (variables(k).overlap)
 			const Real       r   = std::min(radius[id1], radius[id2]);
 			if (d / r > maxOverRadius) maxOverRadius = d / r;
 			if (listed[id1] && listed[id2] && d > 0) ++particleContacts;
@@ -161,7 +161,7 @@ boost::python::object StateArrays::stressTraces(const std::vector<int>& ids)
 		for (size_t c = 0; c < pairs.size(); ++c) {
 			if (!pairs[c].active) continue;
 			const auto&    r  = records[c];
-			const Vector3r f  = r.v.normalForce * r.normal + r.v.shearForce;
+			const Vector3r f  = loop->variables(c).normalForce * r.normal + r.shearForce;
 			const long     k1 = slot[pairs[c].id1], k2 = slot[pairs[c].id2];
 			if (k1 >= 0) {
 				const Vector3r af = (3.0 / (4.0 * Mathr::PI * pow(loop->particleRadius(pairs[c].a), 3))) * f;
