@@ -16,7 +16,8 @@ from fresh loads of that state, alternating the two paths ``repeats`` times, bes
    tangential history``, the same positions and radii, the punches as planes and the die as a cylinder,
    no integration: ``fix nve/sphere`` left out, so nothing moves and its neighbour list is built once)
    in the same worker; LIGGGHTS's elastic Hertz on these overlaps is not our law, but both compute every
-   contact of the same packing every step;
+   contact of the same packing every step; and LIGGGHTS's ``thornton_ning``, an elastic-plastic law with
+   a history of its own (yield, unloading from the flattened contact), closer to ours in its work;
 3. **relaxing**: the punch stopped, the particles free, energy tracking off: the packing relaxes from
    its load, both codes integrating it (LIGGGHTS with ``fix nve/sphere``, rebuilding its neighbour
    list as it needs): the like-for-like comparison of a whole step, which the frozen one is not (there
@@ -65,9 +66,9 @@ def timed(steps):
     return wall, {e.__class__.__name__: t for e, t in zip(O.engines, per_engine) if t > 0.01 * wall}
 
 
-def liggghts_time(meta, steps, integrate):
-    """Seconds per step of LIGGGHTS computing the contact forces of the saved packing, not moving
-    (``integrate`` False) or relaxing from it (True)."""
+def liggghts_time(meta, steps, integrate, model):
+    """Seconds per step of LIGGGHTS (normal ``model``, one of liggghts.MODELS) computing the contact forces
+    of the saved packing, not moving (``integrate`` False) or relaxing from it (True)."""
     if not liggghts.available():
         return None
     pos = [O.bodies[i].state.pos for i in meta["ids"]]
@@ -77,7 +78,7 @@ def liggghts_time(meta, steps, integrate):
     R, r_die = meta["radius"], meta["die_radius"]
     with tempfile.TemporaryDirectory() as tmp:
         liggghts.write_input(tmp, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R), integrate=integrate,
-                             warmup=100, title="bench_contact_loop")
+                             warmup=100, title="bench_contact_loop", model=model)
         return liggghts.loop_time(tmp, steps, len(rad), "bench_contact_loop")[0]
 
 
@@ -109,7 +110,7 @@ def worker():
                 if loop == "own" and peer and kind != "moving":
                     # LIGGGHTS right after ours, from the same packing: this host's speed changes by up to 2x
                     # between minutes, so only runs next to each other are compared
-                    pairs.append((wall, liggghts_time(meta, b.steps, integrate=kind == "relaxing")))
+                    pairs.append((wall, {m: liggghts_time(meta, b.steps, kind == "relaxing", m) for m in liggghts.MODELS}))
         out[kind] = best
         if pairs:
             out[f"liggghts_{kind}"] = pairs
@@ -139,18 +140,19 @@ def main():
                 print(f"          ours: {name:32s} {v * 1e6:8.1f} µs/step")
         if "liggghts_frozen" in res:
             for kind in ("frozen", "relaxing"):
-                pairs = res[f"liggghts_{kind}"]
-                ratios = sorted(o / lg for o, lg in pairs)
-                print(f"  LIGGGHTS 3.8 {kind:8s}: " + ", ".join(f"{lg * 1e6:.0f}" for _, lg in pairs) + " µs/step, each right after ours ("
-                      + ", ".join(f"{o * 1e6:.0f}" for o, _ in pairs) + f"): ours / LIGGGHTS {statistics.median(ratios):.2f} "
-                      f"(median; {ratios[0]:.2f}-{ratios[-1]:.2f}; goal <= 1.5)")
+                for model in liggghts.MODELS:
+                    pairs = [(o, lg[model]) for o, lg in res[f"liggghts_{kind}"]]
+                    ratios = sorted(o / lg for o, lg in pairs)
+                    print(f"  LIGGGHTS 3.8 {model:13s} {kind:8s}: " + ", ".join(f"{lg * 1e6:.0f}" for _, lg in pairs)
+                          + " µs/step, each right after ours (" + ", ".join(f"{o * 1e6:.0f}" for o, _ in pairs)
+                          + f"): ours / LIGGGHTS {statistics.median(ratios):.2f} (median; {ratios[0]:.2f}-{ratios[-1]:.2f}; goal <= 1.5)")
         if "bandwidth_Bps" in res:
             o = res["frozen"]["own"]
-            # per contact-step: the pair (24 B) and its record (248 B: R0 and a material-pair index, the
+            # per contact-step: the pair (24 B) and its record (184 B since session 22, 248 B before: R0 and a material-pair index, the
             # law's variables, normal, contact point, bulk force; 328 B with the whole pair constants, before
             # session 11), two bodies' gathered state (3 x 72 B) read, and the force buffers of both bodies (2 x 48 B) read and written; per particle-step the
             # gather (state, ~200 B) and the reduction (~100 B)
-            per_contact, per_particle = 24 + 248 + 2 * 72 + 2 * 2 * 48, 300
+            per_contact, per_particle = 24 + 184 + 2 * 72 + 2 * 2 * 48, 300
             floor = (per_contact * o["contacts"] + per_particle * N) / res["bandwidth_Bps"]
             print(f"  memory-bandwidth floor of our loop: {floor * 1e6:.1f} µs/step ({res['bandwidth_Bps'] / 1e9:.1f} GB/s copy bandwidth; "
                   f"{per_contact} B per contact-step, {per_particle} B per particle-step) against {o['s'] * 1e6:.1f} µs measured (frozen)")

@@ -16,9 +16,10 @@ if missing: most of an hour), one thread, as ``frozen`` (every particle blocked,
 - ours (the standard engines with SphereContactLoop): a YADE process under callgrind with its
   instrumentation off until the state is loaded and 100 steps have run, then ``steps`` steps counted
   (client requests of benchmarks/callgrind_marks.c, compiled here);
-- LIGGGHTS 3.8: the same packing written as bench_contact_loop.py writes it (``gran model hertz
-  tangential history``, an elastic law: not ours), run under callgrind twice, 100 warm-up steps then 0
-  and then ``steps`` steps; the difference of the two counts is the steps'.
+- LIGGGHTS 3.8: the same packing written as bench_contact_loop.py writes it, with its elastic Hertz
+  and with Thornton and Ning's elastic-plastic model (yade_ext.peers.liggghts.MODELS; neither is our
+  law), run under callgrind twice, 100 warm-up steps then 0 and then ``steps`` steps; the difference
+  of the two counts is the steps'.
 
 Prints per particle-step the counts of both, the largest functions (inclusive), and ours / LIGGGHTS.
 Instructions are not time (a miss to memory costs the time of ~100 of them), and LIGGGHTS's law is
@@ -72,8 +73,8 @@ def ours(kind, work, marks):
     return callgrind.read(dumps[0])
 
 
-def peer(kind, work, meta):
-    """LIGGGHTS's counts of ``steps`` steps: (warm-up + steps) minus (warm-up + 0)."""
+def peer(kind, work, meta, model):
+    """LIGGGHTS's counts of ``steps`` steps with its normal ``model``: (warm-up + steps) minus (warm-up + 0)."""
     O.load(str(dense_state.paths(b.nParticles, b.density)[0]))
     pos = [O.bodies[i].state.pos for i in meta["ids"]]
     rad = [O.bodies[i].shape.radius for i in meta["ids"]]
@@ -82,10 +83,10 @@ def peer(kind, work, meta):
     R, r_die = meta["radius"], meta["die_radius"]
     result = []
     for steps in (0, b.steps):
-        run = work / f"liggghts_{kind}_{steps}"
+        run = work / f"liggghts_{model}_{kind}_{steps}"
         run.mkdir()
         liggghts.write_input(run, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R),
-                             integrate=kind == "relaxing", warmup=WARMUP, title="bench_instructions")
+                             integrate=kind == "relaxing", warmup=WARMUP, title="bench_instructions", model=model)
         r = subprocess.run(valgrind_command(run / "cg.out", instr_at_start=True) + [liggghts.EXECUTABLE, "-in", "bench.in", "-echo", "none", "-log", "none"],
                            cwd=run, capture_output=True, text=True, env={"PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"})
         if r.returncode != 0 or f"for {steps} steps with {len(rad)} atoms" not in r.stdout:
@@ -117,11 +118,11 @@ def main():
                   f"1 thread (D1 {b.D1}, LL {b.LL}):")
             show("ours    ", o_tot, o_fun, n, [r"::action\(\)$", r"lawStep|stepParticlePair|stepToolPair|asin|sincos"])
             summary[kind] = dict(ours=o_tot)
-            if liggghts.available():
-                l_tot, l_fun = peer(kind, tmp, meta)
-                show("LIGGGHTS", l_tot, l_fun, n, [r"compute\(|post_force|initial_integrate|final_integrate|Neighbor::build|compute_force"])
-                summary[kind]["liggghts"] = l_tot
-                print("  ours / LIGGGHTS: " + ", ".join(f"{e} {o_tot[e] / max(l_tot[e], 1):.2f}" for e in EVENTS))
+            for model in liggghts.MODELS if liggghts.available() else ():
+                l_tot, l_fun = peer(kind, tmp, meta, model)
+                show(f"LIGGGHTS {model}", l_tot, l_fun, n, [r"PairGran::compute\(|FixWallGran::post_force\(|initial_integrate|final_integrate|Neighbor::build"])
+                summary[kind][f"liggghts_{model}"] = l_tot
+                print(f"  ours / LIGGGHTS {model}: " + ", ".join(f"{e} {o_tot[e] / max(l_tot[e], 1):.2f}" for e in EVENTS))
     (work / "summary.json").write_text(json.dumps(dict(params=vars(b), particles=len(meta["ids"]), summary=summary), indent=1))
 
 

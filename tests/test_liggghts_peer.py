@@ -49,3 +49,25 @@ def test_engines_of_another_law_replace_ours_and_compute_its_contacts():
     f = O.forces.f(b)
     assert f[2] > 0 and abs(f[0]) < 1e-12 * f[2] and abs(f[1]) < 1e-12 * f[2]
     assert O.forces.f(a)[2] == -f[2]
+
+
+def test_thornton_ning_input_and_its_yield_ratio(tmp_path):
+    """The Thornton-Ning peer: its yield ratio is where Hertz's largest pressure 2 E* a / (pi R*) of two equal
+    Al spheres (R* = r/2) reaches p0 = 3 sigma_y, and the input names the model for the pairs and the three
+    walls with the two properties it needs; an unknown model is refused before anything is written."""
+    import math
+    import pytest
+    ratio = liggghts.thornton_ning_yield_ratio(70e9, 0.3, 146e6)
+    e_star = 70e9 / (2 * (1 - 0.3 ** 2))
+    a_y = ratio * 5e-5
+    assert_allclose(2 * e_star * a_y / (math.pi * 2.5e-5), 3 * 146e6, rtol=1e-12)
+    args = (tmp_path, [(0, 0, 1e-4)], [5e-5], 1e-9, 10, 7.5e-4, 0.0, 2e-4, 2.5e-5, (8e-4, -1e-4, 3e-4))
+    liggghts.write_input(*args, model="thornton_ning")
+    text = (tmp_path / "bench.in").read_text()
+    assert len(re.findall(r"gran model thornton_ning tangential history", text)) == 4
+    assert_allclose(float(re.search(r"coefficientYieldRatio peratomtype ([0-9.eE+-]+)", text).group(1)), ratio, rtol=1e-8)
+    assert "surfaceEnergy peratomtypepair 1 0.0" in text
+    (tmp_path / "bench.in").unlink()
+    with pytest.raises(ValueError, match="model='jkr'"):
+        liggghts.write_input(*args, model="jkr")
+    assert not (tmp_path / "bench.in").exists()
