@@ -137,3 +137,35 @@ def test_critical_time_step_eq_3_3():
     dt = 0.01 * math.sqrt(m / k)
     assert_allclose(cl.criticalTimeStep(m, k), dt, rtol=1e-15)
     assert_allclose(timestep.critical_time_step_from([m, 2 * m], [(AL["yieldStress"], 25e-6, 1.43)]), dt, rtol=1e-15)
+
+
+def test_a_step_s_outputs_come_back_from_its_carried_history(pair):
+    """SphereContactLoop keeps only what a contact carries to the next step and recomputes the step's normal
+    outputs for its readers (epa::lastStepOutputs). That is exact only if the normal response at the step's
+    overlap, with the history the step left, is the step's own: checked to the bit (==) on every branch and
+    transition, with adhesion (w = 0.5 J/m^2): elastic, first yield, plastic loading past h0, unloading and
+    reloading below h0, unloading to the end of contact with and without keepSeparated, and a pair apart."""
+    k = make(pair)
+    hy = k.yieldOverlap
+    cases = [(0.0, False, 0.0, h) for h in (0.3 * hy, 0.999 * hy, hy)]                     # virgin, elastic
+    cases += [(0.0, False, 0.5 * hy, h) for h in (1.0001 * hy, 3 * hy, 40 * hy)]            # first yield
+    cases += [(5 * hy, True, 5 * hy, h) for h in (5 * hy, 5.5 * hy, 60 * hy)]              # plastic (re)loading
+    h0 = 20 * hy
+    delta = 2 * k.p0 * cl.plasticContactRadius(k, h0) / k.Estar
+    cases += [(h0, True, h0, h0 - f * delta) for f in (1e-9, 0.01, 0.3, 0.7, 0.999, 0.9999999)]  # unloading, s in (0, 1)
+    cases += [(h0, True, h0 - 0.5 * delta, h0 - f * delta) for f in (0.2, 0.6)]                 # reloading below h0
+    cases += [(h0, True, h0 - 0.9 * delta, h0 - 1.2 * delta)]                                    # unloaded past h_res, h > 0
+    checked = 0
+    for h0_, yielded, prev, h in cases:
+        for keep in (False, True):
+            status, step, back = cl.stepAndRecompute(k, h0_, yielded, prev, h, keep)
+            assert status == 0
+            assert back == step, (h0_, yielded, prev, h, keep)
+            checked += 1
+    # apart: the step opens the contact (no force, the loop keeps only the history) unless keepSeparated
+    status, step, back = cl.stepAndRecompute(k, h0, True, h0 - delta, -0.1 * hy, False)
+    assert status == 1 and step[2] == 0 and step[6] == 0
+    status, step, back = cl.stepAndRecompute(k, h0, True, h0 - delta, -0.1 * hy, True)
+    assert status == 0 and back == step and step[2] == 0
+    branches = {cl.stepAndRecompute(k, *c)[1][2] for c in cases}
+    assert branches == {0, 1, 2, 3} and checked == 2 * len(cases)

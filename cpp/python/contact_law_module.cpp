@@ -3,8 +3,10 @@
 *  (ElastoPlasticAdhesiveFormulas.hpp, the very code the Law2 runs),     *
 *  exposed to Python so tests can check them without a simulation.      *
 *************************************************************************/
+#include "../ContactStep.hpp"
 #include "../ElastoPlasticAdhesiveFormulas.hpp"
 #include "../NeighbourGrid.hpp"
+#include <Eigen/Core>
 #include <array>
 #include <boost/python.hpp>
 
@@ -39,6 +41,29 @@ double frictionLimit(const K& k, double forceNoAdhesion)
 	return epa::frictionLimit(k, r);
 }
 double criticalTimeStep(double m, double k, double ft) { return epa::criticalTimeStep(m, k, ft); }
+// One step of the law (ContactStep.hpp's advanceContact, no tangential motion) from a contact's history, and
+// the same step's normal outputs as lastStepOutputs gives them back from what the step carried forward (the
+// history and the last overlap only: SphereContactLoop's records keep no more).
+py::tuple stepAndRecompute(const K& k, double h0, bool yielded, double prevOverlap, double h, bool keepSeparated)
+{
+	using V = Eigen::Vector3d;
+	epa::ContactVariables<double, V> v;
+	v.maxOverlap  = h0;
+	v.yielded     = yielded;
+	v.prevOverlap = prevOverlap;
+	epa::StepEnergies<double> e;
+	const auto                status = epa::advanceContact(
+                k, v, e, h, V(V::Zero()), V(V::Zero()), 0.0, 0, 1e-9, 0.5, keepSeparated, true, [] { return 0.0; });
+	epa::ContactVariables<double, V> carried;
+	carried.maxOverlap  = v.maxOverlap;
+	carried.yielded     = v.yielded;
+	carried.prevOverlap = v.prevOverlap;
+	epa::lastStepOutputs(k, carried);
+	const auto outputs = [](const epa::ContactVariables<double, V>& x) {
+		return py::make_tuple(x.overlap, x.contactRadius, x.branch, x.normalForceNoAdhesion, x.adhesionForce, x.kn, x.normalForce);
+	};
+	return py::make_tuple(int(status), outputs(v), outputs(carried));
+}
 // SphereContactLoop's neighbour list (NeighbourGrid.hpp): positions as a list of (x, y, z), radii a list
 py::list pairsWithin(const py::list& positions, const py::list& radii, double skin, double orderCell)
 {
@@ -97,6 +122,10 @@ BOOST_PYTHON_MODULE(_contact_law)
 	py::def("loadingWork", &epa::loadingWork<double>, (py::arg("k"), py::arg("h0")));
 	py::def("frictionLimit", &frictionLimit, (py::arg("k"), py::arg("forceNoAdhesion")));
 	py::def("tangentialStiffness", &epa::tangentialStiffness<double>, (py::arg("k"), py::arg("a")));
+	py::def("stepAndRecompute", &stepAndRecompute,
+	        (py::arg("k"), py::arg("h0"), py::arg("yielded"), py::arg("prevOverlap"), py::arg("h"), py::arg("keepSeparated") = false),
+	        "(status 0 closed / 1 opened / 2 non-finite, the step's normal outputs, lastStepOutputs' from the carried history): outputs are "
+	        "(overlap, contactRadius, branch, normalForceNoAdhesion, adhesionForce, kn, normalForce).");
 	py::def("criticalTimeStep", &criticalTimeStep, (py::arg("mass"), py::arg("stiffness"), py::arg("ft") = 0.01));
 	py::def("pairsWithin", &pairsWithin, (py::arg("positions"), py::arg("radii"), py::arg("skin"), py::arg("orderCell")),
 	        "SphereContactLoop's neighbour list: the pairs (a, b), a < b, closer than r_a + r_b + skin, in its Morton order.");
