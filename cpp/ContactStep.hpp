@@ -162,9 +162,12 @@ namespace epa {
 		v.yielded    = hist.yielded;
 		v.maxOverlap = hist.h0;
 		if (hist.yielded && hist.h0 != h0Before) { // h0 grew: update a0, h_res and the plastic dissipation
-			v.maxContactRadius   = plasticContactRadius(k, hist.h0);
-			v.residualOverlap    = residualOverlap(k, hist.h0);
-			const R dissip       = plasticDissipation(k, hist);
+			// a0 of the new h0 once: the plastic branch's own contact radius (there h = h0; it is always that
+			// branch when h0 grows), the same function of the same h0 as the three calls it replaces
+			const R a0           = r.branch == Branch::Plastic ? r.radius : plasticContactRadius(k, hist.h0);
+			v.maxContactRadius   = a0;
+			v.residualOverlap    = residualOverlapAt(k, hist.h0, a0);
+			const R dissip       = plasticDissipationAt(k, hist, a0);
 			e.plastic            = dissip - v.plasticDissipation;
 			v.plasticDissipation = dissip;
 		}

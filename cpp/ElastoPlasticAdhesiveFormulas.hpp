@@ -87,7 +87,9 @@ namespace epa {
 	template <class R> inline R plasticForce(const PairConstants<R>& k, R h) { return h > 0 ? k.plasticStiff * h : R(0); }
 	template <class R> inline R plasticContactRadius(const PairConstants<R>& k, R h) { return h > 0 ? std::sqrt(R(2) * k.c2 * k.R0 * h) : R(0); }
 	// Residual (permanent) overlap after full elastic unloading from h0: h_res = h0 - 2 p0 a0 / E* (2.10 with a = 0).
-	template <class R> inline R residualOverlap(const PairConstants<R>& k, R h0) { return h0 - R(2) * k.p0 * plasticContactRadius(k, h0) / k.Estar; }
+	// The same with a0 = plasticContactRadius(k, h0) already at hand (the law's plastic step has it).
+	template <class R> inline R residualOverlapAt(const PairConstants<R>& k, R h0, R a0) { return h0 - R(2) * k.p0 * a0 / k.Estar; }
+	template <class R> inline R residualOverlap(const PairConstants<R>& k, R h0) { return residualOverlapAt(k, h0, plasticContactRadius(k, h0)); }
 
 	// Mesarovic-Johnson elastic unloading/reloading below h0 (2.8-2.11, without the adhesive term):
 	// s = (h0 - h) E* / (2 p0 a0) = sqrt(1 - (a/a0)^2); a = a0 sqrt(1 - s^2);
@@ -179,17 +181,23 @@ namespace epa {
 		const R delta = R(2) * k.p0 * a0 / k.Estar;
 		return R(2) * k.p0 * a0 * a0 * delta * (x - s * asinX - x * x * x / R(3));
 	}
-	template <class R> inline R elasticEnergy(const PairConstants<R>& k, const NormalHistory<R>& hist, R h)
+	// The elastic energy at h of a yielded contact, on its unloading curve from h0 whose a0 = plasticContactRadius(k, h0) is given
+	template <class R> inline R unloadingCurveEnergy(const PairConstants<R>& k, const NormalHistory<R>& hist, R h, R a0)
 	{
-		if (!hist.yielded) return h > 0 ? R(0.4) * k.hertzCoeff * h * h * std::sqrt(h) : R(0); // int_0^h Fe = 8/15 E* sqrt(R0) h^2.5
-		const R a0 = plasticContactRadius(k, hist.h0);
 		if (a0 <= 0) return R(0);
 		const R delta = R(2) * k.p0 * a0 / k.Estar; // h0 - h_res
 		R       s     = (hist.h0 - std::min(h, hist.h0)) / delta;
 		if (s >= R(1)) return R(0);
 		s         = std::max(s, R(0));
 		const R x = std::sqrt(R(1) - s * s);
-		return unloadingEnergy(k, a0, s, x, std::asin(x));
+		// at s = 0 (h = h0: the plastic dissipation's closed form at every plastic step) asin(x) = asin(1) is
+		// multiplied by s = 0 in unloadingEnergy: the value does not matter, and the asin is not computed
+		return unloadingEnergy(k, a0, s, x, s > 0 ? std::asin(x) : pi<R>() / R(2));
+	}
+	template <class R> inline R elasticEnergy(const PairConstants<R>& k, const NormalHistory<R>& hist, R h)
+	{
+		if (!hist.yielded) return h > 0 ? R(0.4) * k.hertzCoeff * h * h * std::sqrt(h) : R(0); // int_0^h Fe = 8/15 E* sqrt(R0) h^2.5
+		return unloadingCurveEnergy(k, hist, h, plasticContactRadius(k, hist.h0));
 	}
 	// The same energy at the point r that normalResponse found at h: on the unloading branch from its
 	// own s, x = a/a0 and asin(x) (one asin per contact and step instead of two; s there is
@@ -212,6 +220,12 @@ namespace epa {
 	{
 		if (!hist.yielded) return R(0);
 		return loadingWork(k, hist.h0) - elasticEnergy(k, hist, hist.h0);
+	}
+	// The same with a0 = plasticContactRadius(k, hist.h0) already at hand (the law's plastic step has it).
+	template <class R> inline R plasticDissipationAt(const PairConstants<R>& k, const NormalHistory<R>& hist, R a0)
+	{
+		if (!hist.yielded) return R(0);
+		return loadingWork(k, hist.h0) - unloadingCurveEnergy(k, hist, hist.h0, a0);
 	}
 
 	// Critical time step (3.3): dt = f_t sqrt(m / k), k from (2.7).
