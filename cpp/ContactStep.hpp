@@ -41,6 +41,25 @@ namespace epa {
 		R    elasticEnergy { 0 };
 	};
 
+	/*! Copy what a contact carries from one step to the next (ContactVariables but the step's outputs) from
+	    ``from`` to ``to``: any two types with these members under the same names (ContactVariables, the
+	    Phys, SphereContactLoop's records). The one list of the carried variables. */
+	template <class To, class From> inline void copyCarried(To& to, const From& from)
+	{
+		to.shearForce          = from.shearForce;
+		to.ks                  = from.ks;
+		to.yielded             = from.yielded;
+		to.maxOverlap          = from.maxOverlap;
+		to.maxContactRadius    = from.maxContactRadius;
+		to.residualOverlap     = from.residualOverlap;
+		to.plasticDissipation  = from.plasticDissipation;
+		to.adhesionWork        = from.adhesionWork;
+		to.frictionDissipation = from.frictionDissipation;
+		to.prevOverlap         = from.prevOverlap;
+		to.prevAdhesionForce   = from.prevAdhesionForce;
+		to.elasticEnergy       = from.elasticEnergy;
+	}
+
 	//! What a pair keeps across separation and a new contact of it resumes (ElastoPlasticAdhesivePhys::resumeFrom's
 	//! fields): the normal history and the accumulated energies; the rest starts afresh.
 	template <class R, class V> ContactVariables<R, V> keptHistory(const ContactVariables<R, V>& v)

@@ -33,47 +33,25 @@ void Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive::ensureEnergyId
 epa::ContactVariables<Real, Vector3r> ElastoPlasticAdhesivePhys::variables() const
 {
 	epa::ContactVariables<Real, Vector3r> v;
-	v.shearForce            = shearForce;
-	v.ks                    = ks;
-	v.yielded               = yielded;
-	v.maxOverlap            = maxOverlap;
-	v.maxContactRadius      = maxContactRadius;
-	v.residualOverlap       = residualOverlap;
-	v.plasticDissipation    = plasticDissipation;
-	v.adhesionWork          = adhesionWork;
-	v.frictionDissipation   = frictionDissipation;
-	v.prevOverlap           = prevOverlap;
-	v.prevAdhesionForce     = prevAdhesionForce;
+	epa::copyCarried(v, *this);
 	v.overlap               = overlap;
 	v.contactRadius         = contactRadius;
 	v.branch                = branch;
 	v.normalForceNoAdhesion = normalForceNoAdhesion;
 	v.adhesionForce         = adhesionForce;
 	v.kn                    = kn;
-	v.elasticEnergy         = elasticEnergy;
 	return v;
 }
 
 void ElastoPlasticAdhesivePhys::storeVariables(const epa::ContactVariables<Real, Vector3r>& v, const Vector3r& normal)
 {
-	shearForce            = v.shearForce;
-	ks                    = v.ks;
-	yielded               = v.yielded;
-	maxOverlap            = v.maxOverlap;
-	maxContactRadius      = v.maxContactRadius;
-	residualOverlap       = v.residualOverlap;
-	plasticDissipation    = v.plasticDissipation;
-	adhesionWork          = v.adhesionWork;
-	frictionDissipation   = v.frictionDissipation;
-	prevOverlap           = v.prevOverlap;
-	prevAdhesionForce     = v.prevAdhesionForce;
+	epa::copyCarried(*this, v);
 	overlap               = v.overlap;
 	contactRadius         = v.contactRadius;
 	branch                = v.branch;
 	normalForceNoAdhesion = v.normalForceNoAdhesion;
 	adhesionForce         = v.adhesionForce;
 	kn                    = v.kn;
-	elasticEnergy         = v.elasticEnergy;
 	normalForce           = v.normalForce * normal;
 }
 

@@ -123,37 +123,12 @@ bool SphereContactLoop::needsRebuild() const
 SphereContactLoop::Variables SphereContactLoop::Record::carried() const
 {
 	Variables v;
-	v.shearForce          = shearForce;
-	v.ks                  = ks;
-	v.yielded             = yielded;
-	v.maxOverlap          = maxOverlap;
-	v.maxContactRadius    = maxContactRadius;
-	v.residualOverlap     = residualOverlap;
-	v.plasticDissipation  = plasticDissipation;
-	v.adhesionWork        = adhesionWork;
-	v.frictionDissipation = frictionDissipation;
-	v.prevOverlap         = prevOverlap;
-	v.prevAdhesionForce   = prevAdhesionForce;
-	v.elasticEnergy       = elasticEnergy;
-	v.overlap             = prevOverlap;
+	epa::copyCarried(v, *this);
+	v.overlap = prevOverlap;
 	return v;
 }
 
-void SphereContactLoop::Record::carry(const Variables& v)
-{
-	shearForce          = v.shearForce;
-	ks                  = v.ks;
-	yielded             = v.yielded;
-	maxOverlap          = v.maxOverlap;
-	maxContactRadius    = v.maxContactRadius;
-	residualOverlap     = v.residualOverlap;
-	plasticDissipation  = v.plasticDissipation;
-	adhesionWork        = v.adhesionWork;
-	frictionDissipation = v.frictionDissipation;
-	prevOverlap         = v.prevOverlap;
-	prevAdhesionForce   = v.prevAdhesionForce;
-	elasticEnergy       = v.elasticEnergy;
-}
+void SphereContactLoop::Record::carry(const Variables& v) { epa::copyCarried(*this, v); }
 
 SphereContactLoop::Variables SphereContactLoop::variables(size_t k) const
 {
