@@ -10,8 +10,9 @@ simulated last level (``LL``: by default this machine's 1 MiB L2 per core, the l
 records do not fit in; its 32 MiB L3 holds them). For one binary and one input the counts are the same
 whatever else the machine runs: an A/B of a change that keeps the results is then a matter of counts,
 not of the host's mood. Both codes run bench_contact_loop.py's dense state (yade_ext.dense_state; made
-if missing: most of an hour), one thread, as ``frozen`` (every particle blocked, the punch stopped) and
-``relaxing`` (the punch stopped, the particles free), energy tracking off:
+if missing: 13 min to most of an hour), one thread, as ``frozen`` (every particle blocked, the punch stopped) and
+``relaxing`` (the punch stopped, the particles free), energy tracking off; ``kinds='moving'`` counts
+ours alone on the rows' step (the punch at 1 m/s, energy tracking on):
 
 - ours (the standard engines with SphereContactLoop): a YADE process under callgrind with its
   instrumentation off until the state is loaded and 100 steps have run, then ``steps`` steps counted
@@ -118,7 +119,8 @@ def main():
                   f"1 thread (D1 {b.D1}, LL {b.LL}):")
             show("ours    ", o_tot, o_fun, n, [r"::action\(\)$", r"lawStep|stepParticlePair|stepToolPair|asin|sincos"])
             summary[kind] = dict(ours=o_tot)
-            for model in liggghts.MODELS if liggghts.available() else ():
+            # LIGGGHTS has no moving punch here: its counts are for the frozen and relaxing packings only
+            for model in liggghts.MODELS if liggghts.available() and kind != "moving" else ():
                 l_tot, l_fun = peer(kind, tmp, meta, model)
                 show(f"LIGGGHTS {model}", l_tot, l_fun, n, [r"PairGran::compute\(|FixWallGran::post_force\(|initial_integrate|final_integrate|Neighbor::build"])
                 summary[kind][f"liggghts_{model}"] = l_tot

@@ -2,7 +2,7 @@
 
     bin/yade -n -j1 -x benchmarks/bench_integrator.py [nParticles=3000] [density=0.72] [steps=200] [blocks=8]
 
-The scene is bench_contact_loop.py's dense state (made by it if missing: most of an hour), on the
+The scene is bench_contact_loop.py's dense state (yade_ext.dense_state, made if missing: 13 min to most of an hour), on the
 standard engines with SphereContactLoop, the upper punch at 1 m/s and energy tracking on, as the rows run.
 One process, one scene: blocks of ``steps`` steps alternate between ``prefetchDistance`` 0 (nothing
 requested ahead) and the default 8, so that both see the same host (on this machine whole processes

@@ -3,8 +3,8 @@ bench_integrator.py and bench_instructions.py.
 
 The 3D die's settled fill (yade_ext.scenarios.die3d defaults, ``n_particles`` Al spheres) pressed by
 the generic path at 10 m/s to relative density ``density`` and saved, once, in
-out/bench_contact_loop/ (not timed: the fill and the pressing take most of an hour on the 3000-particle
-die). It is made on the generic path so that every contact is in O.interactions, which both paths
+out/bench_contact_loop/ (not timed: the fill and the pressing of the 3000-particle die took 13 min in
+session 22, most of an hour on slower days of this host). It is made on the generic path so that every contact is in O.interactions, which both paths
 take over on loading. The file is keyed by size and density only: any dense packing of the die serves,
 so a change of the fill's code need not remake it.
 """
@@ -55,7 +55,7 @@ def ensure(n_particles, density, who):
     missing; stops ``who`` (the calling benchmark) with that process's output if making it failed."""
     state, meta = paths(n_particles, density)
     if not meta.is_file():
-        print(f"{who}: making the dense state ({n_particles} particles to D = {density}, generic path, not timed: most of an hour) ...",
+        print(f"{who}: making the dense state ({n_particles} particles to D = {density}, generic path, not timed: 13 min to most of an hour) ...",
               flush=True)
         # bench_contact_loop.py worker=-1 calls make() in a fresh YADE
         r = subprocess.run([str(ROOT / "bin" / "yade"), "-n", "-j1", "-x", str(ROOT / "benchmarks" / "bench_contact_loop.py"), "worker=-1",
