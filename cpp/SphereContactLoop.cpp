@@ -120,6 +120,10 @@ bool SphereContactLoop::needsRebuild() const
 }
 
 // ------------------------------------------------------------------ the records
+// the size the docs and bench_contact_loop's bandwidth floor quote (double precision; Pair in 24 bytes
+// with its flags in the padding)
+static_assert(sizeof(Real) != 8 || sizeof(SphereContactLoop::Record) == 184, "SphereContactLoop::Record is documented as 184 bytes");
+static_assert(sizeof(Real) != 8 || sizeof(SphereContactLoop::Pair) == 24, "SphereContactLoop::Pair is documented as 24 bytes");
 SphereContactLoop::Variables SphereContactLoop::Record::carried() const
 {
 	Variables v;
