@@ -437,3 +437,28 @@ def test_pressed_reaches_the_density_and_stops_the_punch():
     h, c = die3d.pressed(p, 0.6)
     assert 0.6 <= c.density() < 0.62
     assert O.bodies[h["upper"]["id"]].state.vel.norm() == 0.0
+
+
+def test_dense_state_of_the_benchmarks_is_keyed_and_loaded_as_asked(tmp_path, monkeypatch):
+    """yade_ext.dense_state (the speed benchmarks' packing): the file is keyed by size and density in the
+    output directory; a pressed 60-particle die saved by make() loads as each kind asks (frozen: every
+    particle blocked and still, energy off; moving: the upper punch at 1 m/s down, energy on; relaxing:
+    punch stopped, particles free), on the loop engines; an unknown kind is refused by name before
+    anything is loaded."""
+    from yade import O
+    from yade_ext import dense_state
+    monkeypatch.setenv("YADE_EXT_OUT", str(tmp_path))
+    state, meta = dense_state.paths(60, 0.6)
+    assert state == tmp_path / "bench_contact_loop" / "dense_N60_0.6.yade.bz2" and meta.name == "dense_N60_0.6.yade.json"
+    monkeypatch.setattr(dense_state, "die_params", lambda n: params(nParticles=n, dieRadius=3.0, punchSpeed=5.0, unload=False))
+    dense_state.make(60, 0.6)
+    with pytest.raises(ValueError, match="kind='pressing'"):
+        dense_state.load(60, 0.6, "pressing")
+    for kind in dense_state.KINDS:
+        m = dense_state.load(60, 0.6, kind)
+        assert 0.6 <= m["density"] < 0.62 and len(m["ids"]) == 60
+        assert any(type(e).__name__ == "SphereContactLoop" for e in O.engines)
+        blocked = {O.bodies[i].state.blockedDOFs for i in m["ids"]}
+        assert blocked == ({"xyzXYZ"} if kind == "frozen" else {""})
+        assert O.trackEnergy == (kind == "moving")
+        assert tuple(O.bodies[m["upper"]].state.vel) == ((0, 0, -1.0) if kind == "moving" else (0, 0, 0))
