@@ -123,6 +123,12 @@ public:
 	//! step's outputs recomputed (epa::lastStepOutputs) for an active valid pair; an inactive pair's are 0 but
 	//! its overlap (the last one, <= 0) and its history.
 	Variables variables(size_t k) const;
+	//! Pair k's normal force on body 2 as a vector, from v = variables(k): zero for a faulted contact, whose
+	//! normal may not be finite (the generic path's Phys holds a zero vector then).
+	Vector3r normalForceOf(size_t k, const Variables& v) const
+	{
+		return pairList[k].faulted ? Vector3r(Vector3r::Zero()) : Vector3r(v.normalForce * pairRecords[k].normal);
+	}
 	//! The pair constants of a record: its material pair's with its R0. The three that depend on R0 are
 	//! epa::derive's expressions with their R0-free factors computed once (the same operations in the
 	//! same order: bit for bit the Ip2's constants).

@@ -89,6 +89,7 @@ void SphereContactLoop::mirror(size_t k)
 	ip2->go(b1->material, b2->material, I); // the pair's constants, as on the generic path
 	auto* phys = static_cast<ElastoPlasticAdhesivePhys*>(I->phys.get());
 	phys->storeVariables(v, r.normal);
+	phys->normalForce = normalForceOf(k, v);
 	// the contact's own Coulomb coefficient (set on it earlier, or the materials' when it started)
 	if (p.valid && r.materials >= 0) phys->tangensOfFrictionAngle = materialConstants[r.materials].k.mu;
 	phys->bulkForce     = r.bulkForce;

@@ -197,7 +197,7 @@ boost::python::dict SphereContactLoop::contacts() const
 		overlap.append(v.overlap);
 		normal.append(r.normal);
 		contactPoint.append(r.contactPoint);
-		normalForce.append(Vector3r(v.normalForce * r.normal));
+		normalForce.append(normalForceOf(k, v));
 		shearForce.append(v.shearForce);
 		contactRadius.append(v.contactRadius);
 		branch.append(v.branch);

@@ -161,7 +161,7 @@ boost::python::object StateArrays::stressTraces(const std::vector<int>& ids)
 		for (size_t c = 0; c < pairs.size(); ++c) {
 			if (!pairs[c].active) continue;
 			const auto&    r  = records[c];
-			const Vector3r f  = loop->variables(c).normalForce * r.normal + r.shearForce;
+			const Vector3r f  = loop->normalForceOf(c, loop->variables(c)) + r.shearForce;
 			const long     k1 = slot[pairs[c].id1], k2 = slot[pairs[c].id2];
 			if (k1 >= 0) {
 				const Vector3r af = (3.0 / (4.0 * Mathr::PI * pow(loop->particleRadius(pairs[c].a), 3))) * f;

@@ -4,7 +4,7 @@ import math
 import pytest
 
 import scenes
-from yade_ext import materials, runner
+from yade_ext import engines, materials, runner
 
 BAD = [
     ("young", 0.0), ("young", -70e9), ("poisson", 0.5), ("poisson", -1.0), ("poisson", 0.7), ("density", 0.0),
@@ -61,6 +61,25 @@ def test_nan_overlap_stops_with_body_ids():
         runner.run_steps(10)
     # the run can be inspected afterwards; nothing crashed
     assert O.iter >= 5
+
+
+@pytest.mark.parametrize("loop", ["generic", "own"])
+def test_a_faulted_contact_reads_with_no_force_on_either_path(loop):
+    """After a non-finite overlap stops the run, the contact read through O.interactions carries no force
+    (zero vectors, not NaN: its normal is not finite) and its bodies got none in that step, on the
+    generic path and on SphereContactLoop (whose records keep no force: a faulted pair is marked)."""
+    from yade import O
+    id1, id2, _ = scenes.two_sphere_collision(1.0, gap=-1e-8)
+    engines.replace_engines(engines.standard_engines(contact_loop=loop))
+    runner.run_steps(5)
+    assert O.interactions[id1, id2].phys.normalForce.norm() > 0
+    O.bodies[id2].state.pos = (float("nan"), 0, 0)
+    with pytest.raises(RuntimeError, match="non-finite overlap"):
+        runner.run_steps(10)
+    I = O.interactions[id1, id2]
+    assert I.isReal
+    assert tuple(I.phys.normalForce) == (0, 0, 0) and tuple(I.phys.shearForce) == (0, 0, 0)
+    assert tuple(O.forces.f(id1)) == (0, 0, 0)
 
 
 def test_timestep_needs_particles():
