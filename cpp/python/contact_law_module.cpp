@@ -54,10 +54,8 @@ py::tuple stepAndRecompute(const K& k, double h0, bool yielded, double prevOverl
 	epa::StepEnergies<double> e;
 	const auto                status = epa::advanceContact(
                 k, v, e, h, V(V::Zero()), V(V::Zero()), 0.0, 0, 1e-9, 0.5, keepSeparated, true, [] { return 0.0; });
-	epa::ContactVariables<double, V> carried;
-	carried.maxOverlap  = v.maxOverlap;
-	carried.yielded     = v.yielded;
-	carried.prevOverlap = v.prevOverlap;
+	epa::ContactVariables<double, V> carried; // what the records keep: the carried variables only
+	epa::copyCarried(carried, v);
 	epa::lastStepOutputs(k, carried);
 	const auto outputs = [](const epa::ContactVariables<double, V>& x) {
 		return py::make_tuple(x.overlap, x.contactRadius, x.branch, x.normalForceNoAdhesion, x.adhesionForce, x.kn, x.normalForce);
