@@ -50,7 +50,7 @@ from yade_ext.peers import liggghts
 ROOT = Path(yade_ext.__file__).resolve().parent.parent
 SCRIPT = ROOT / "benchmarks" / "bench_contact_loop.py"
 b = params.read_params(dict(nParticles=3000, density=0.72, steps=1000, repeats=2, threads="1,2", worker=0))
-META = dense_state.paths(b.nParticles, b.density)[1]
+STATE, META = dense_state.paths(b.nParticles, b.density)
 KINDS = dense_state.KINDS
 
 
@@ -71,15 +71,11 @@ def liggghts_time(meta, steps, integrate, model):
     of the saved packing, not moving (``integrate`` False) or relaxing from it (True)."""
     if not liggghts.available():
         return None
-    pos = [O.bodies[i].state.pos for i in meta["ids"]]
-    rad = [O.bodies[i].shape.radius for i in meta["ids"]]
-    z_low, z_up = O.bodies[meta["lower"]].state.pos[2] + O.bodies[meta["lower"]].shape.extents[2], \
-        O.bodies[meta["upper"]].state.pos[2] - O.bodies[meta["upper"]].shape.extents[2]
-    R, r_die = meta["radius"], meta["die_radius"]
+    # the saved packing, not the state our run left: relaxing, that one has relaxed for 100 + steps steps
+    O.load(str(STATE))
     with tempfile.TemporaryDirectory() as tmp:
-        liggghts.write_input(tmp, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R), integrate=integrate,
-                             warmup=100, title="bench_contact_loop", model=model)
-        return liggghts.loop_time(tmp, steps, len(rad), "bench_contact_loop")[0]
+        n = dense_state.write_liggghts_input(tmp, meta, steps, integrate, 100, "bench_contact_loop", model)
+        return liggghts.loop_time(tmp, steps, n, "bench_contact_loop")[0]
 
 
 def bandwidth():

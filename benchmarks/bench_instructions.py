@@ -75,22 +75,16 @@ def ours(kind, work, marks):
 
 
 def peer(kind, work, meta, model):
-    """LIGGGHTS's counts of ``steps`` steps with its normal ``model``: (warm-up + steps) minus (warm-up + 0)."""
-    O.load(str(dense_state.paths(b.nParticles, b.density)[0]))
-    pos = [O.bodies[i].state.pos for i in meta["ids"]]
-    rad = [O.bodies[i].shape.radius for i in meta["ids"]]
-    z_low = O.bodies[meta["lower"]].state.pos[2] + O.bodies[meta["lower"]].shape.extents[2]
-    z_up = O.bodies[meta["upper"]].state.pos[2] - O.bodies[meta["upper"]].shape.extents[2]
-    R, r_die = meta["radius"], meta["die_radius"]
+    """LIGGGHTS's counts of ``steps`` steps with its normal ``model`` on the packing in O: (warm-up + steps)
+    minus (warm-up + 0)."""
     result = []
     for steps in (0, b.steps):
         run = work / f"liggghts_{model}_{kind}_{steps}"
         run.mkdir()
-        liggghts.write_input(run, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R),
-                             integrate=kind == "relaxing", warmup=WARMUP, title="bench_instructions", model=model)
+        atoms = dense_state.write_liggghts_input(run, meta, steps, kind == "relaxing", WARMUP, "bench_instructions", model)
         r = subprocess.run(valgrind_command(run / "cg.out", instr_at_start=True) + [liggghts.EXECUTABLE, "-in", "bench.in", "-echo", "none", "-log", "none"],
                            cwd=run, capture_output=True, text=True, env={"PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"})
-        if r.returncode != 0 or f"for {steps} steps with {len(rad)} atoms" not in r.stdout:
+        if r.returncode != 0 or f"for {steps} steps with {atoms} atoms" not in r.stdout:
             sys.exit(f"bench_instructions: LIGGGHTS under callgrind failed or lost atoms:\n{r.stdout[-3000:]}\n{r.stderr[-2000:]}")
         result.append(callgrind.read(run / "cg.out"))
     return callgrind.difference(result[1], result[0])
@@ -120,7 +114,10 @@ def main():
             show("ours    ", o_tot, o_fun, n, [r"::action\(\)$", r"lawStep|stepParticlePair|stepToolPair|asin|sincos"])
             summary[kind] = dict(ours=o_tot)
             # LIGGGHTS has no moving punch here: its counts are for the frozen and relaxing packings only
-            for model in liggghts.MODELS if liggghts.available() and kind != "moving" else ():
+            peers = liggghts.MODELS if liggghts.available() and kind != "moving" else ()
+            if peers:
+                O.load(str(dense_state.paths(b.nParticles, b.density)[0]))  # the packing LIGGGHTS is given
+            for model in peers:
                 l_tot, l_fun = peer(kind, tmp, meta, model)
                 show(f"LIGGGHTS {model}", l_tot, l_fun, n, [r"PairGran::compute\(|FixWallGran::post_force\(|initial_integrate|final_integrate|Neighbor::build"])
                 summary[kind][f"liggghts_{model}"] = l_tot

@@ -462,3 +462,13 @@ def test_dense_state_of_the_benchmarks_is_keyed_and_loaded_as_asked(tmp_path, mo
         assert blocked == ({"xyzXYZ"} if kind == "frozen" else {""})
         assert O.trackEnergy == (kind == "moving")
         assert tuple(O.bodies[m["upper"]].state.vel) == ((0, 0, -1.0) if kind == "moving" else (0, 0, 0))
+    # the packing as LIGGGHTS's input: every particle at its place, the planes at the punches' inner faces
+    import re
+    work = tmp_path / "liggghts"
+    work.mkdir()
+    assert dense_state.write_liggghts_input(work, m, 10, False, 5, "test", "hertz") == 60
+    atoms = np.array((work / "packing.data").read_text().split("Atoms")[1].split(), dtype=float).reshape(-1, 7)
+    np.testing.assert_allclose(atoms[:, 4:], [tuple(O.bodies[i].state.pos) for i in m["ids"]], rtol=1e-11)
+    up, low = O.bodies[m["upper"]], O.bodies[m["lower"]]
+    planes = [float(z) for z in re.findall(r"zplane ([0-9.eE+-]+)", (work / "bench.in").read_text())]
+    np.testing.assert_allclose(planes, [low.state.pos[2] + low.shape.extents[2], up.state.pos[2] - up.shape.extents[2]], rtol=1e-9)

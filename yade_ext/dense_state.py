@@ -65,6 +65,22 @@ def ensure(n_particles, density, who):
     return json.loads(meta.read_text())
 
 
+def write_liggghts_input(work, meta, steps, integrate, warmup, title, model):
+    """The packing in O (the state loaded, described by ``meta``) as LIGGGHTS's input in ``work``
+    (yade_ext.peers.liggghts.write_input): the particles, the punches' inner faces as planes, the die as a
+    cylinder, a 0.5 R skin, O.dt; returns the number of particles."""
+    from yade import O
+    from .peers import liggghts
+    pos = [O.bodies[i].state.pos for i in meta["ids"]]
+    rad = [O.bodies[i].shape.radius for i in meta["ids"]]
+    z_low = O.bodies[meta["lower"]].state.pos[2] + O.bodies[meta["lower"]].shape.extents[2]
+    z_up = O.bodies[meta["upper"]].state.pos[2] - O.bodies[meta["upper"]].shape.extents[2]
+    R, r_die = meta["radius"], meta["die_radius"]
+    liggghts.write_input(work, pos, rad, O.dt, steps, r_die, z_low, z_up, 0.5 * R, (1.1 * r_die, z_low - R, z_up + R), integrate=integrate,
+                         warmup=warmup, title=title, model=model)
+    return len(rad)
+
+
 def load(n_particles, density, kind, contact_loop="own"):
     """Load the state into O on the standard engines (``contact_loop``) and set it up as ``kind``
     (one of KINDS); returns its description."""
