@@ -12,6 +12,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from ..materials import ALUMINIUM as AL, THESIS_FRICTION
+
 EXECUTABLE = "liggghts"
 
 
@@ -48,12 +50,12 @@ def write_input(work, centres, radii, dt, steps, r_die, z_low, z_up, skin, box, 
     lines = [f"LIGGGHTS data file from {title}", "", f"{len(radii)} atoms", "1 atom types",
              f"{-half:.9e} {half:.9e} xlo xhi", f"{-half:.9e} {half:.9e} ylo yhi", f"{z_min:.9e} {z_max:.9e} zlo zhi", "",
              "Atoms", ""]
-    lines += [f"{i + 1} 1 {2 * r:.12e} 2700 {c[0]:.12e} {c[1]:.12e} {c[2]:.12e}" for i, (c, r) in enumerate(zip(centres, radii))]
+    lines += [f"{i + 1} 1 {2 * r:.12e} {AL['density']:g} {c[0]:.12e} {c[1]:.12e} {c[2]:.12e}" for i, (c, r) in enumerate(zip(centres, radii))]
     (work / "packing.data").write_text("\n".join(lines) + "\n")
     integration = "fix integr all nve/sphere\n" if integrate else ""
     extra = ""
     if model == "thornton_ning":
-        ratio = thornton_ning_yield_ratio(70e9, 0.3, 146e6)
+        ratio = thornton_ning_yield_ratio(AL["young"], AL["poisson"], AL["yieldStress"])
         extra = (f"fix m5 all property/global coefficientYieldRatio peratomtype {ratio:.9e}\n"
                  "fix m6 all property/global surfaceEnergy peratomtypepair 1 0.0\n")
     gran = f"model {model} tangential history"
@@ -67,10 +69,10 @@ read_data packing.data
 neighbor {skin:.6e} bin
 neigh_modify delay 0
 hard_particles yes
-fix m1 all property/global youngsModulus peratomtype 70e9
-fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m1 all property/global youngsModulus peratomtype {AL['young']:g}
+fix m2 all property/global poissonsRatio peratomtype {AL['poisson']:g}
 fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.1
+fix m4 all property/global coefficientFriction peratomtypepair 1 {THESIS_FRICTION:g}
 {extra}pair_style gran {gran}
 pair_coeff * *
 fix wbot all wall/gran {gran} primitive type 1 zplane {z_low:.9e}
