@@ -82,14 +82,17 @@ const SphereContactLoop* SphereContactLoop::of(const Scene& scene)
 
 // ------------------------------------------------------------------ per step
 // The particles' state, read through each Body (mostly cache misses on the Body and its State): in
-// threads for a large scene, since it was the largest serial part of the step.
+// threads only for a large scene. At 3000 particles the serial gather took 43-93 us of the 2-thread step
+// against 103-119 us in two threads (session 23, one process alternating both): under bin/yade's passive
+// waits a parallel region costs 40-60 us to wake and join the other thread, and the other core's reads
+// of what this one wrote are cache-to-cache transfers; from 8192 particles the halved work pays for both.
 bool SphereContactLoop::gather()
 {
 	if (scene->bodies->size() != bodiesSeen) return false;
 	const auto& bodies = *scene->bodies;
 	const long  n      = long(nParticles);
 	bool        same   = true;
-	const int   nt     = threadsFor(nParticles, 512);
+	const int   nt     = threadsFor(nParticles, 8192);
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(&& : same)
 #endif
@@ -339,7 +342,9 @@ void SphereContactLoop::action()
 #endif
 		if (t == 0) timingDeltas->checkpoint("contacts");
 #ifdef YADE_OPENMP
-#pragma omp for schedule(static)
+		// nowait: the region's end is the barrier (a second one cost the step 40-80 us with 2 threads under
+		// passive waits, the thread that finished first asleep in it and woken again)
+#pragma omp for schedule(static) nowait
 #endif
 		for (long i = 0; i < long(nLocal); ++i) {
 			Vector3r f = threadForce[0][i], m = threadTorque[0][i];

@@ -1,5 +1,8 @@
 #include "ThreadBudget.hpp"
+#include <core/InteractionContainer.hpp>
+#include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
+#include <algorithm>
 #ifdef YADE_OPENMP
 #include <omp.h>
 #endif
@@ -29,9 +32,32 @@ void ThreadBudget::action()
 		countedBodies = scene->bodies->size();
 	}
 	if (omp_get_max_threads() > threadsUsed) omp_set_num_threads(threadsUsed);
+	budgetInteractionLoops();
 #else
 	threadsRequested = threadsUsed = 1;
 #endif
+}
+
+void ThreadBudget::budgetInteractionLoops()
+{
+	int threads = 0; // 0: every thread used (YADE's default ompThreads = -1)
+	if (minInteractionsPerThread > 0 && threadsUsed > 1) {
+		const long interactions = long(scene->interactions->size()); // what its loop walks: real and potential
+		const long fit          = std::max(1L, interactions / minInteractionsPerThread);
+		if (fit < threadsUsed) threads = int(fit);
+	}
+	interactionLoopThreads = threads;
+	for (const auto& e : scene->engines) {
+		auto* loop = dynamic_cast<InteractionLoop*>(e.get());
+		if (!loop) continue;
+		auto written = std::find_if(loopThreadsWritten.begin(), loopThreadsWritten.end(), [&](const auto& w) { return w.first == loop; });
+		const bool ours = loop->ompThreads <= 0 || (written != loopThreadsWritten.end() && loop->ompThreads == written->second);
+		if (!ours) continue; // the user's choice
+		const int value = threads > 0 ? threads : -1;
+		if (loop->ompThreads != value) loop->ompThreads = value;
+		if (written == loopThreadsWritten.end()) loopThreadsWritten.emplace_back(loop, value);
+		else written->second = value;
+	}
 }
 
 } // namespace yade

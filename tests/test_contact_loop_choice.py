@@ -59,6 +59,9 @@ def test_a_tool_with_the_particles_mask_is_left_to_the_generic_path():
         walls = box_scene(loop)
         for w in walls:
             O.bodies[w].groupMask = 1
+        # bit for bit needs a repeatable generic step: with 2 threads InteractionLoop's guided schedule
+        # hands the contacts to the threads in a different way each run (failed 4 of 6 runs so)
+        next(e for e in O.engines if e.__class__.__name__ == "InteractionLoop").ompThreads = 1
         runner.run_steps(500)
         runs[loop] = state()
         if loop == "auto":

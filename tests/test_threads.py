@@ -91,3 +91,44 @@ def test_energy_balance_and_regression_tests_pass_with_two_threads():
     tail = (r.stdout + r.stderr)[-4000:]
     assert r.returncode == 0, tail
     assert " passed" in tail
+
+
+def test_thread_budget_gives_interaction_loop_the_threads_its_interactions_can_use():
+    """ThreadBudget and InteractionLoop.ompThreads with 2 threads: 1200 separate spheres (no
+    interaction) give InteractionLoop 1 thread; a chain of 1200 touching spheres (1199 contacts,
+    more than 2 x minInteractionsPerThread) gives it YADE's default (-1: every thread); an ompThreads
+    the user set is kept; minInteractionsPerThread = 0 lifts the limit."""
+    code = f"""
+import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}]
+import conftest
+from yade import O, utils
+from yade_ext import engines, materials, runner
+def scene(spacing, user_threads=None, per_thread=None):
+    O.reset()
+    m = materials.aluminium()
+    O.materials.append(m)
+    O.bodies.append([utils.sphere((spacing * i, 0, 0), 50e-6, material=m) for i in range(1200)])
+    O.engines = engines.standard_engines()
+    loop = [e for e in O.engines if e.__class__.__name__ == 'InteractionLoop'][0]
+    if user_threads is not None: loop.ompThreads = user_threads
+    if per_thread is not None: O.engines[0].minInteractionsPerThread = per_thread
+    O.dt = 1e-12
+    runner.run_steps(3)
+    real = sum(1 for i in O.interactions if i.isReal)
+    print('CASE', spacing, user_threads, per_thread, real, O.engines[0].threadsUsed, O.engines[0].interactionLoopThreads, loop.ompThreads)
+scene(3e-4)
+scene(99e-6)
+scene(3e-4, user_threads=2)
+scene(3e-4, per_thread=0)
+"""
+    env = _env(2)
+    env.pop("YADE_EXT_MIN_BODIES_PER_THREAD", None)  # ThreadBudget's own limits
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    cases = [line.split()[1:] for line in r.stdout.splitlines() if line.startswith("CASE")]
+    assert len(cases) == 4, r.stdout[-3000:]
+    # (real contacts, threads used, interactionLoopThreads, ompThreads)
+    assert cases[0][3:] == ["0", "2", "1", "1"]
+    assert cases[1][3:] == ["1199", "2", "0", "-1"]
+    assert cases[2][3:] == ["0", "2", "1", "2"]   # the user's 2 stays
+    assert cases[3][3:] == ["0", "2", "0", "-1"]

@@ -1,6 +1,7 @@
 """The standard engine list of yade_ext scenes (contact-law.md, 'Integration')::
 
-    ThreadBudget               at most bodies / min_bodies_per_thread of the requested threads
+    ThreadBudget               at most bodies / min_bodies_per_thread of the requested threads, and
+                               InteractionLoop at most interactions / 256 of them
     ForceResetter
     InsertionSortCollider      spheres, walls, boxes, facets
     InteractionOrder           the interactions in space order (multi-threaded steps of large scenes)
@@ -57,7 +58,8 @@ import os
 
 #: Bodies per OpenMP thread below which a thread does not pay: None = ThreadBudget's own default
 #: (``minBodiesPerThread`` in cpp/ThreadBudget.hpp, where the measurements behind it are given).
-#: YADE_EXT_MIN_BODIES_PER_THREAD overrides it (0: every requested thread, as the 2-thread tests do).
+#: YADE_EXT_MIN_BODIES_PER_THREAD overrides it (0: every requested thread, as the 2-thread tests do; then
+#: InteractionLoop too keeps every thread, whatever its interactions: ThreadBudget.minInteractionsPerThread = 0).
 _env_min_bodies = os.environ.get("YADE_EXT_MIN_BODIES_PER_THREAD")
 MIN_BODIES_PER_THREAD = int(_env_min_bodies) if _env_min_bodies is not None else None
 
@@ -104,7 +106,9 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
     from yade.wrapper import BulkResponse, InteractionOrder, ThreadBudget
     engines = [
         # fewer threads than requested when the scene is too small for them to pay (cpp/ThreadBudget.hpp)
-        ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else dict(minBodiesPerThread=min_bodies_per_thread))),
+        ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else
+                                              dict(minBodiesPerThread=min_bodies_per_thread,
+                                                   **({} if min_bodies_per_thread else dict(minInteractionsPerThread=0))))),
         ForceResetter(),
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb(), Bo1_FlatAnnulus_Aabb()],
