@@ -92,7 +92,8 @@ bool SphereContactLoop::gather()
 	const auto& bodies = *scene->bodies;
 	const long  n      = long(nParticles);
 	bool        same   = true;
-	const int   nt     = threadsFor(nParticles, 8192);
+	if (gatherPerThread < 1) throw std::invalid_argument("SphereContactLoop.gatherPerThread=" + std::to_string(gatherPerThread) + " must be >= 1");
+	const int nt = threadsFor(nParticles, size_t(gatherPerThread));
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(&& : same)
 #endif
@@ -310,6 +311,15 @@ void SphereContactLoop::action()
 	bulkRecordedAt = -2;
 	std::vector<ThreadSums> sums(nThreads);
 	const long              nSphere = long(firstToolPair), nTool = long(pairList.size() - firstToolPair);
+	// the body forces go straight into the container's summed forces (addForceUnsynced), not into a thread's
+	// buffer: after ForceResetter the container is synced, and stays so unless another engine adds a force,
+	// so NewtonIntegrator's sync() has nothing to sum (it was a parallel region of its own: 69-85 us of a
+	// 2-thread dense step, 16-40 us with one). Its size must cover our bodies first. The same sums to the
+	// bit: a body's force was 0 + this sum in one buffer, and the later contributions add after it as before.
+	if (nLocal > 0) {
+		scene->forces.addMaxId(std::max(nParticles > 0 ? localIds[nParticles - 1] : Body::id_t(0), localIds.back()));
+		scene->forces.syncSizesOfContainers();
+	}
 
 #ifdef YADE_OPENMP
 #pragma omp parallel num_threads(nThreads)
@@ -352,8 +362,8 @@ void SphereContactLoop::action()
 				f += threadForce[u][i];
 				m += threadTorque[u][i];
 			}
-			scene->forces.addForce(localIds[i], f);
-			scene->forces.addTorque(localIds[i], m);
+			scene->forces.addForceUnsynced(localIds[i], f); // each thread its own bodies (ids ascending: no shared lines but at the ends)
+			scene->forces.addTorqueUnsynced(localIds[i], m);
 		}
 	}
 	timingDeltas->checkpoint("body forces");

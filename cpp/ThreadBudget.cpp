@@ -3,6 +3,8 @@
 #include <core/InteractionLoop.hpp>
 #include <core/Scene.hpp>
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #ifdef YADE_OPENMP
 #include <omp.h>
 #endif
@@ -40,6 +42,8 @@ void ThreadBudget::action()
 
 void ThreadBudget::budgetInteractionLoops()
 {
+	if (minInteractionsPerThread < 0)
+		throw std::invalid_argument("ThreadBudget.minInteractionsPerThread=" + std::to_string(minInteractionsPerThread) + " must be >= 0 (0: no limit)");
 	int threads = 0; // 0: every thread used (YADE's default ompThreads = -1)
 	if (minInteractionsPerThread > 0 && threadsUsed > 1) {
 		const long interactions = long(scene->interactions->size()); // what its loop walks: real and potential

@@ -138,8 +138,8 @@ def test_collisions_in_a_compressed_box_follow_the_generic_path():
 
 
 def test_a_large_box_gathers_in_threads_and_reports_where_its_step_goes():
-    """1331 spheres in the box (enough for the loop to gather their state in threads in the 2-thread
-    re-run), 40 steps with O.timingEnabled: the trajectory is the generic path's (1e-12 of each
+    """1331 spheres in the box (the loop gathers their state in threads in the 2-thread re-run: its
+    gatherPerThread lowered to 512 from 8192), 40 steps with O.timingEnabled: the trajectory is the generic path's (1e-12 of each
     quantity's scale; 1e-9 with 2 threads), and the loop's timingDeltas name the parts of its step, each
     timed (a time above zero) once per step."""
     from yade import O
@@ -148,6 +148,7 @@ def test_a_large_box_gathers_in_threads_and_reports_where_its_step_goes():
     runner.run_steps(steps)
     g = state()
     box_scene("own", n_side=11)
+    next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop").gatherPerThread = 512
     O.timingEnabled = True
     try:
         runner.run_steps(steps)
@@ -158,6 +159,27 @@ def test_a_large_box_gathers_in_threads_and_reports_where_its_step_goes():
     parts = {label: (t, n) for label, t, n in loop.timingDeltas.data}
     assert list(parts) == ["gather", "neighbour list", "contacts", "body forces"]
     assert all(n == steps and t > 0 for t, n in parts.values()), parts
+
+
+def test_forces_added_after_the_loop_add_to_its_contact_forces():
+    """The loop writes its body forces into the container's summed forces (addForceUnsynced), so that
+    NewtonIntegrator has nothing to sum when no other engine adds one; an engine after it that does
+    (a PyRunner pushing every particle along z with a position-dependent force) must add to them, not
+    replace them or be lost: 300 steps of the box on both paths, within EARLY_RTOL of the generic path's
+    trajectory, and the push visible (the same run without it ends elsewhere)."""
+    from yade import O
+    from yade.wrapper import PyRunner
+    push = ("for b in O.bodies:\n"
+            "    if b.shape.__class__.__name__ == 'Sphere': O.forces.addF(b.id, (0, 0, 1e-3 * (1 + b.state.pos[0] / 1e-3)))")
+    runs = {}
+    for loop, pushed in (("generic", True), ("own", True), ("own", False)):
+        box_scene(loop)
+        if pushed:
+            O.engines = O.engines[:-1] + [PyRunner(command=push, iterPeriod=1)] + O.engines[-1:]
+        runner.run_steps(300)
+        runs[(loop, pushed)] = state()
+    assert_same_trajectory(runs[("generic", True)], runs[("own", True)], rtol=EARLY_RTOL)
+    assert divergence(runs[("own", True)], runs[("own", False)], "vel") > 1e-3
 
 
 @pytest.mark.slow
@@ -250,6 +272,15 @@ def test_bad_set_ups_are_named():
     loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
     loop.skin = -1e-6
     with pytest.raises(ValueError, match="skin"):
+        runner.run_steps(1)
+    box_scene("own", n_side=2)
+    loop = next(e for e in O.engines if e.__class__.__name__ == "SphereContactLoop")
+    loop.gatherPerThread = 0
+    with pytest.raises(ValueError, match="gatherPerThread=0"):
+        runner.run_steps(1)
+    box_scene("own", n_side=2)
+    O.engines[0].minInteractionsPerThread = -1
+    with pytest.raises(ValueError, match="minInteractionsPerThread=-1"):
         runner.run_steps(1)
     # a wall with the particles' own mask would lose its contacts with them
     box_scene("own", n_side=2)
