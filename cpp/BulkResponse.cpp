@@ -120,6 +120,16 @@ void BulkResponse::applyForces()
 	const long         nc   = static_cast<long>(contacts.size());
 	SphereContactLoop* loop = SphereContactLoop::mutableOf(*scene);
 	bodyForce.assign(bodyMaterial.size(), Vector3r::Zero());
+	// With SphereContactLoop the contact forces are already in the container's sums (the loop adds them
+	// there, SphereContactLoop.cpp): add ours to them too (this runs in one thread), so that the container
+	// stays synced and NewtonIntegrator has no sum to make, and each body's force is the same additions in
+	// the same order as when both went through one thread's buffer. On the generic path the contact forces
+	// are still in the threads' buffers: ours go there as before.
+	const bool direct = loop != nullptr;
+	if (direct && !bodyForce.empty()) {
+		scene->forces.addMaxId(Body::id_t(bodyForce.size() - 1));
+		scene->forces.syncSizesOfContainers();
+	}
 	for (long ic = 0; ic < nc; ++ic) {
 		const Contact& c = contacts[ic];
 		Real           F = 0, k = 0;
@@ -148,11 +158,16 @@ void BulkResponse::applyForces()
 		for (int j = 0; j < 2; ++j) {
 			if (!c.flat[j]) continue;
 			const Vector3r arm = c.contactPoint - Body::byId(c.id[j], scene)->state->pos;
-			scene->forces.addTorque(c.id[j], arm.cross(j == 0 ? Vector3r(-f) : f));
+			const Vector3r torque = arm.cross(j == 0 ? Vector3r(-f) : f);
+			if (direct) scene->forces.addTorqueUnsynced(c.id[j], torque);
+			else scene->forces.addTorque(c.id[j], torque);
 		}
 	}
-	for (size_t id = 0; id < bodyForce.size(); ++id)
-		if (bodyForce[id] != Vector3r::Zero()) scene->forces.addForce(Body::id_t(id), bodyForce[id]);
+	for (size_t id = 0; id < bodyForce.size(); ++id) {
+		if (bodyForce[id] == Vector3r::Zero()) continue;
+		if (direct) scene->forces.addForceUnsynced(Body::id_t(id), bodyForce[id]);
+		else scene->forces.addForce(Body::id_t(id), bodyForce[id]);
+	}
 }
 
 Law2_ScGeom_ElastoPlasticAdhesivePhys_ElastoPlasticAdhesive* BulkResponse::lawOf(const Scene& scene)
