@@ -64,4 +64,15 @@ void ThreadBudget::budgetInteractionLoops()
 	}
 }
 
+void ThreadBudget::preSave(ThreadBudget&)
+{
+	if (!scene) return;
+	for (const auto& e : scene->engines) {
+		auto* loop = dynamic_cast<InteractionLoop*>(e.get());
+		if (!loop) continue;
+		for (auto& w : loopThreadsWritten)
+			if (w.first == loop && loop->ompThreads == w.second) loop->ompThreads = w.second = -1;
+	}
+}
+
 } // namespace yade

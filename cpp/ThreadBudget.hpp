@@ -29,6 +29,10 @@ public:
 	//! the InteractionLoops whose ompThreads this engine wrote, and the value written
 	std::vector<std::pair<const Engine*, int>> loopThreadsWritten;
 	void                                       budgetInteractionLoops();
+	//! O.save: the InteractionLoops whose ompThreads this engine set are written with YADE's default (-1),
+	//! so that a loaded scene does not take the value for the user's and keep it when its contacts grow
+	//! (this engine is saved first, being first in O.engines; its next step sets the value again)
+	void preSave(ThreadBudget&);
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(ThreadBudget,GlobalEngine,"Use at most max(1, bodies / minBodiesPerThread) of the requested OpenMP threads (applied at every step in the thread that runs the engines; never more than requested). Put it first in O.engines. Set minBodiesPerThread = 0 to keep every requested thread.",
 		((int,minBodiesPerThread,450,,"Bodies per thread below which a thread does not pay (idle machine, YADE with the two false-sharing patches and MAX_LOG_LEVEL=4: the 104-body 2D random case 3.4x slower with 2 threads, the 996-body 2D hex 1.10-1.54x faster (median 1.30), a 1200-particle 3D die 1.10-1.21x, 3000 particles at compaction density 1.4-2.4x (median 2.15) with InteractionOrder). 0 = no limit."))

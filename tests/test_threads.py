@@ -97,7 +97,8 @@ def test_thread_budget_gives_interaction_loop_the_threads_its_interactions_can_u
     """ThreadBudget and InteractionLoop.ompThreads with 2 threads: 1200 separate spheres (no
     interaction) give InteractionLoop 1 thread; a chain of 1200 touching spheres (1199 contacts,
     more than 2 x minInteractionsPerThread) gives it YADE's default (-1: every thread); an ompThreads
-    the user set is kept; minInteractionsPerThread = 0 lifts the limit."""
+    the user set is kept; minInteractionsPerThread = 0 lifts the limit; O.save writes the value the
+    budget set as YADE's default (a loaded scene would otherwise take it for the user's and keep it)."""
     code = f"""
 import sys; sys.path[:0] = [{str(ROOT)!r}, {str(ROOT / 'tests')!r}]
 import conftest
@@ -120,15 +121,26 @@ scene(3e-4)
 scene(99e-6)
 scene(3e-4, user_threads=2)
 scene(3e-4, per_thread=0)
+# O.save writes the value the budget set as YADE's default, so that the loaded scene's budget keeps it
+import tempfile, os
+scene(3e-4)
+f = os.path.join(tempfile.mkdtemp(), 's.yade')
+O.save(f)
+O.load(f)
+loop = [e for e in O.engines if e.__class__.__name__ == 'InteractionLoop'][0]
+print('LOADED', loop.ompThreads)
+runner.run_steps(1)
+print('STEPPED', loop.ompThreads)
 """
     env = _env(2)
     env.pop("YADE_EXT_MIN_BODIES_PER_THREAD", None)  # ThreadBudget's own limits
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     cases = [line.split()[1:] for line in r.stdout.splitlines() if line.startswith("CASE")]
-    assert len(cases) == 4, r.stdout[-3000:]
+    assert len(cases) == 5, r.stdout[-3000:]
     # (real contacts, threads used, interactionLoopThreads, ompThreads)
     assert cases[0][3:] == ["0", "2", "1", "1"]
     assert cases[1][3:] == ["1199", "2", "0", "-1"]
     assert cases[2][3:] == ["0", "2", "1", "2"]   # the user's 2 stays
     assert cases[3][3:] == ["0", "2", "0", "-1"]
+    assert "LOADED -1" in r.stdout and "STEPPED 1" in r.stdout, r.stdout[-2000:]
