@@ -85,7 +85,8 @@ const SphereContactLoop* SphereContactLoop::of(const Scene& scene)
 // threads only for a large scene. At 3000 particles the serial gather took 43-93 us of the 2-thread step
 // against 103-119 us in two threads (session 23, one process alternating both): under bin/yade's passive
 // waits a parallel region costs 40-60 us to wake and join the other thread, and the other core's reads
-// of what this one wrote are cache-to-cache transfers; from 8192 particles the halved work pays for both.
+// of what this one wrote are cache-to-cache transfers. gatherPerThread (8192) is an estimate, not a
+// measurement: at 15-30 ns per particle serial, half the gather of 16 384 particles saves more than the region costs.
 bool SphereContactLoop::gather()
 {
 	if (scene->bodies->size() != bodiesSeen) return false;

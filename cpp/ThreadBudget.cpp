@@ -50,28 +50,30 @@ void ThreadBudget::budgetInteractionLoops()
 		const long fit          = std::max(1L, interactions / minInteractionsPerThread);
 		if (fit < threadsUsed) threads = int(fit);
 	}
+	const int written = ompThreadsFor(interactionLoopThreads); // what the last step wrote
+	const int value   = ompThreadsFor(threads);
 	interactionLoopThreads = threads;
+	// this step's managed loops: the stale entries of replaced engines drop out
+	std::vector<const Engine*> managed;
 	for (const auto& e : scene->engines) {
 		auto* loop = dynamic_cast<InteractionLoop*>(e.get());
 		if (!loop) continue;
-		auto written = std::find_if(loopThreadsWritten.begin(), loopThreadsWritten.end(), [&](const auto& w) { return w.first == loop; });
-		const bool ours = loop->ompThreads <= 0 || (written != loopThreadsWritten.end() && loop->ompThreads == written->second);
-		if (!ours) continue; // the user's choice
-		const int value = threads > 0 ? threads : -1;
-		if (loop->ompThreads != value) loop->ompThreads = value;
-		if (written == loopThreadsWritten.end()) loopThreadsWritten.emplace_back(loop, value);
-		else written->second = value;
+		const bool wroteIt = loop->ompThreads == written && std::find(managedLoops.begin(), managedLoops.end(), loop) != managedLoops.end();
+		if (loop->ompThreads > 0 && !wroteIt) continue; // the user's choice
+		loop->ompThreads = value;
+		managed.push_back(loop);
 	}
+	managedLoops.swap(managed);
 }
 
 void ThreadBudget::preSave(ThreadBudget&)
 {
 	if (!scene) return;
+	const int written = ompThreadsFor(interactionLoopThreads);
 	for (const auto& e : scene->engines) {
 		auto* loop = dynamic_cast<InteractionLoop*>(e.get());
-		if (!loop) continue;
-		for (auto& w : loopThreadsWritten)
-			if (w.first == loop && loop->ompThreads == w.second) loop->ompThreads = w.second = -1;
+		if (loop && loop->ompThreads == written && std::find(managedLoops.begin(), managedLoops.end(), loop) != managedLoops.end())
+			loop->ompThreads = -1;
 	}
 }
 

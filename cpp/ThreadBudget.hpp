@@ -4,7 +4,6 @@
 #pragma once
 
 #include <core/GlobalEngine.hpp>
-#include <utility>
 #include <vector>
 
 namespace yade {
@@ -26,9 +25,11 @@ class ThreadBudget : public GlobalEngine {
 public:
 	void   action() override;
 	size_t countedBodies = 0;
-	//! the InteractionLoops whose ompThreads this engine wrote, and the value written
-	std::vector<std::pair<const Engine*, int>> loopThreadsWritten;
-	void                                       budgetInteractionLoops();
+	//! the InteractionLoops whose ompThreads this engine wrote at the last step (the value: interactionLoopThreads)
+	std::vector<const Engine*> managedLoops;
+	void                       budgetInteractionLoops();
+	//! an InteractionLoop's ompThreads for a budget of ``threads`` (0: every thread, YADE's default -1)
+	static int ompThreadsFor(int threads) { return threads > 0 ? threads : -1; }
 	//! O.save: the InteractionLoops whose ompThreads this engine set are written with YADE's default (-1),
 	//! so that a loaded scene does not take the value for the user's and keep it when its contacts grow
 	//! (this engine is saved first, being first in O.engines; its next step sets the value again)

@@ -104,11 +104,12 @@ def standard_engines(extra=(), gravity=(0.0, 0.0, 0.0), damping=0.0, integrator=
         contact_loop = "generic"  # another law: only the generic path runs it
     geoms, physs, laws = functors if functors is not None else contact_law_functors()
     from yade.wrapper import BulkResponse, InteractionOrder, ThreadBudget
+    budget = {} if min_bodies_per_thread is None else dict(minBodiesPerThread=min_bodies_per_thread)
+    if min_bodies_per_thread == 0:  # every requested thread: for InteractionLoop too
+        budget["minInteractionsPerThread"] = 0
     engines = [
         # fewer threads than requested when the scene is too small for them to pay (cpp/ThreadBudget.hpp)
-        ThreadBudget(label="threadBudget", **({} if min_bodies_per_thread is None else
-                                              dict(minBodiesPerThread=min_bodies_per_thread,
-                                                   **({} if min_bodies_per_thread else dict(minInteractionsPerThread=0))))),
+        ThreadBudget(label="threadBudget", **budget),
         ForceResetter(),
         # Without an integrator (imposed kinematics) the collider cannot use Verlet distances.
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb(), Bo1_Box_Aabb(), Bo1_Facet_Aabb(), Bo1_FlatAnnulus_Aabb()],
